@@ -1,0 +1,7 @@
+# Benchmarks print figures (with a baseline measured in the same process); they are not tests.
+file(GLOB BENCH_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${BENCH_SRC})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE er_firmware er_host_receive er_dataset er_asio CLI11::CLI11)
+endforeach()

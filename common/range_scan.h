@@ -1,0 +1,36 @@
+#pragma once
+// An organised range image: rows x cols grid cells, each with at most one point, in the
+// scanner's frame (metres), with the laser's reflectance (0..1) per point.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/status.h"
+
+namespace er {
+
+struct RangeScan {
+  int rows = 0;
+  int cols = 0;
+  std::vector<Eigen::Vector3f> points;  // rows * cols, row-major; undefined where !valid
+  std::vector<float> reflectance;       // rows * cols
+  std::vector<std::uint8_t> valid;      // rows * cols, 1 where the cell has a point
+
+  void Resize(int r, int c);
+  std::size_t Index(int r, int c) const { return static_cast<std::size_t>(r) * cols + c; }
+  std::size_t ValidCount() const;
+};
+
+// The Stanford range-image PLY layout: "obj_info num_cols C", "obj_info num_rows R",
+// element vertex (x y z intensity), element range_grid (rows*cols lists of 0 or 1 vertex index).
+// We write binary little-endian; the reader takes ASCII (as in Stanford's files) and binary,
+// with or without intensity.
+std::vector<std::uint8_t> RangeScanPlyBytes(const RangeScan& scan);
+Status ParseRangeScanPly(std::span<const std::uint8_t> bytes, const std::string& name,
+                         RangeScan& out);
+Status ReadRangeScanPly(const std::string& path, RangeScan& out);
+
+}  // namespace er

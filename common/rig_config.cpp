@@ -1,0 +1,253 @@
+#include "common/rig_config.h"
+
+#include <set>
+
+#include "common/json_reader.h"
+
+namespace er {
+namespace {
+
+void ReadPose(JsonReader& r, const std::string& key, Pose3& out, Problems& p, bool required) {
+  const nlohmann::json* v = r.Raw(key, required);
+  if (!v) return;
+  Status s = PoseFromJson(*v, out, r.PathOf(key));
+  if (!s.ok()) p.items.push_back(s.message());
+}
+
+void ReadIntrinsics(JsonReader& r, Intrinsics& k) {
+  k.width = static_cast<int>(r.Integer("width", k.width, 1, 1 << 16, true));
+  k.height = static_cast<int>(r.Integer("height", k.height, 1, 1 << 16, true));
+  k.fx = r.Number("fx", k.fx, 1e-6, 1e7, true);
+  k.fy = r.Number("fy", k.fy, 1e-6, 1e7, true);
+  k.cx = r.Number("cx", k.cx, -1e6, 1e6, true);
+  k.cy = r.Number("cy", k.cy, -1e6, 1e6, true);
+}
+
+void ReadLine(JsonReader& r, LineConfig& l) {
+  l.backend = r.Enum("backend", l.backend, {"sim", "gpiod"});
+  l.chip = r.String("chip", l.chip);
+  l.offset = static_cast<int>(r.Integer("offset", l.offset, -1, 4095));
+  l.line_name = r.String("line_name", l.line_name);
+  l.direction = r.Enum("direction", l.direction, {"output", "input"}, true);
+  l.active_low = r.Bool("active_low", l.active_low);
+  l.bias = r.Enum("bias", l.bias, {"as-is", "pull-up", "pull-down", "disable"});
+  if (l.offset < 0 && l.line_name.empty())
+    r.Fail("offset", "give the line's offset or its line_name");
+}
+
+void ReadTurntable(JsonReader& r, TurntableConfig& t) {
+  t.backend = r.Enum("backend", t.backend, {"stepper", "grbl"}, true);
+  t.step_line = r.String("step_line", t.step_line);
+  t.dir_line = r.String("dir_line", t.dir_line);
+  t.enable_line = r.String("enable_line", t.enable_line);
+  t.index_line = r.String("index_line", t.index_line);
+  t.steps_per_rev = static_cast<int>(r.Integer("steps_per_rev", t.steps_per_rev, 1, 100000));
+  t.microsteps = static_cast<int>(r.Integer("microsteps", t.microsteps, 1, 256));
+  t.gear_ratio = r.Number("gear_ratio", t.gear_ratio, 1e-3, 1e4);
+  t.max_speed_dps = r.Number("max_speed_dps", t.max_speed_dps, 1e-3, 3600);
+  t.accel_dps2 = r.Number("accel_dps2", t.accel_dps2, 1e-3, 1e5);
+  t.pulse_us = r.Number("pulse_us", t.pulse_us, 1, 1e4);
+  t.port = r.String("port", t.port);
+  t.baud = static_cast<int>(r.Integer("baud", t.baud, 1200, 4000000));
+  t.axis = r.Enum("axis", t.axis, {"X", "Y", "Z", "A", "B", "C"});
+  t.units_per_degree = r.Number("units_per_degree", t.units_per_degree, 1e-9, 1e9);
+  t.homing = r.Bool("homing", t.homing);
+  t.settle_ms = r.Number("settle_ms", t.settle_ms, 0, 60000);
+  t.timeout_ms = r.Number("timeout_ms", t.timeout_ms, 1, 3.6e6);
+}
+
+void ReadCamera(JsonReader& r, CameraConfig& c) {
+  c.backend = r.Enum("backend", c.backend, {"sim", "v4l2", "libcamera"}, true);
+  c.device = r.String("device", c.device);
+  c.width = static_cast<int>(r.Integer("width", c.width, 16, 16384));
+  c.height = static_cast<int>(r.Integer("height", c.height, 16, 16384));
+  c.pixel_format = r.Enum("pixel_format", c.pixel_format, {"RGB24", "YUYV", "MJPG", "BGR24"});
+  c.exposure_us = r.Number("exposure_us", c.exposure_us, 1, 1e7);
+  c.gain = r.Number("gain", c.gain, 0.01, 1000);
+  c.white_balance = r.Numbers("white_balance", c.white_balance, 3);
+  for (double g : c.white_balance)
+    if (g <= 0) r.Fail("white_balance", "gains must be positive");
+  c.timeout_ms = r.Number("timeout_ms", c.timeout_ms, 1, 600000);
+  if (c.backend != "sim" && c.device.empty()) r.Fail("device", "required for backend " + c.backend);
+}
+
+void ReadScanner(JsonReader& r, RangeScannerConfig& s) {
+  s.backend = r.Enum("backend", s.backend, {"sim", "line-laser"}, true);
+  s.rows = static_cast<int>(r.Integer("rows", s.rows, 1, 8192));
+  s.cols = static_cast<int>(r.Integer("cols", s.cols, 1, 8192));
+  s.laser_line = r.String("laser_line", s.laser_line);
+}
+
+void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
+  s.object = r.String("object", s.object);
+  s.texture = r.String("texture", s.texture);
+  s.object_scale = r.Number("object_scale", s.object_scale, 1e-6, 1e6);
+  r.ObjectArray("lights", [&](JsonReader& lr, std::size_t) {
+    SimConfig::Light l;
+    l.id = static_cast<int>(lr.Integer("id", l.id, 0, 63, true));
+    l.position_table = lr.Numbers("position_table", l.position_table, 3, true);
+    l.intensity = lr.Number("intensity", l.intensity, 0, 100);
+    s.lights.push_back(l);
+  });
+  s.ambient = r.Number("ambient", s.ambient, 0, 1);
+  s.specular = r.Number("specular", s.specular, 0, 10);
+  s.shininess = r.Number("shininess", s.shininess, 1, 10000);
+  s.camera_noise_sigma = r.Number("camera_noise_sigma", s.camera_noise_sigma, 0, 50);
+  s.supersample = static_cast<int>(r.Integer("supersample", s.supersample, 1, 8));
+  s.range_noise_m = r.Number("range_noise_m", s.range_noise_m, 0, 0.1);
+  s.miss_step_every = static_cast<int>(r.Integer("miss_step_every", s.miss_step_every, 0, 1 << 30));
+  s.backlash_deg = r.Number("backlash_deg", s.backlash_deg, 0, 10);
+  if (r.Has("true_cam_from_table")) {
+    Pose3 pose;
+    ReadPose(r, "true_cam_from_table", pose, p, false);
+    s.true_cam_from_table = pose;
+  }
+  if (r.Has("true_scanner_from_table")) {
+    Pose3 pose;
+    ReadPose(r, "true_scanner_from_table", pose, p, false);
+    s.true_scanner_from_table = pose;
+  }
+  s.seed = static_cast<std::uint64_t>(r.Integer("seed", static_cast<long long>(s.seed), 0));
+}
+
+void ReadPass(JsonReader& r, PassConfig& pc) {
+  pc.pass = r.Enum("pass", pc.pass, {"range", "colour", "calibration"}, true);
+  pc.count = static_cast<int>(r.Integer("count", pc.count, 1, 100000, true));
+  pc.step_deg = r.Number("step_deg", pc.step_deg, -360, 360, true);
+  pc.start_deg = r.Number("start_deg", pc.start_deg, -360, 360);
+  const nlohmann::json* lights = r.Raw("lights");
+  if (lights) {
+    bool ok = lights->is_array() && !lights->empty();
+    if (ok)
+      for (const auto& e : *lights) ok = ok && e.is_number_integer() && e.get<int>() >= 0;
+    if (!ok) r.Fail("lights", "expected a non-empty array of light ids (integers >= 0)");
+    else pc.lights = lights->get<std::vector<int>>();
+  }
+  if (pc.pass == "range") pc.lights.clear();
+}
+
+// Checks across sections: every line a device names must exist with the right direction.
+void CrossCheck(const RigConfig& c, Problems& p) {
+  auto need = [&](const std::string& where, const std::string& line, const char* dir) {
+    if (line.empty()) return;
+    auto it = c.lines.find(line);
+    if (it == c.lines.end()) {
+      p.Add(where, "names line \"" + line + "\", which is not in $.lines");
+    } else if (it->second.direction != dir) {
+      p.Add(where, "line \"" + line + "\" must be an " + dir + " (it is an " +
+                       it->second.direction + ")");
+    }
+  };
+  if (c.turntable.backend == "stepper") {
+    need("$.turntable.step_line", c.turntable.step_line, "output");
+    need("$.turntable.dir_line", c.turntable.dir_line, "output");
+    need("$.turntable.enable_line", c.turntable.enable_line, "output");
+    need("$.turntable.index_line", c.turntable.index_line, "input");
+  }
+  need("$.range_scanner.laser_line", c.range_scanner.laser_line, "output");
+  std::set<int> ids;
+  for (std::size_t i = 0; i < c.lights.size(); ++i) {
+    const std::string where = "$.lights[" + std::to_string(i) + "]";
+    need(where + ".line", c.lights[i].line, "output");
+    if (!ids.insert(c.lights[i].id).second)
+      p.Add(where + ".id", "light id " + std::to_string(c.lights[i].id) + " appears twice");
+  }
+  need("$.button.line", c.button.line, "input");
+  need("$.status_led_line", c.status_led_line, "output");
+  for (const auto& [name, prof] : c.profiles) {
+    for (std::size_t i = 0; i < prof.passes.size(); ++i) {
+      for (int id : prof.passes[i].lights) {
+        if (!ids.count(id))
+          p.Add("$.profiles." + name + ".passes[" + std::to_string(i) + "].lights",
+                "light id " + std::to_string(id) + " is not in $.lights");
+      }
+    }
+  }
+  if (!c.profiles.count("default")) p.Add("$.profiles", "needs a \"default\" profile");
+  if (c.calibration.camera.width != c.camera.width ||
+      c.calibration.camera.height != c.camera.height)
+    p.Add("$.calibration.camera", "size differs from $.camera width/height");
+}
+
+}  // namespace
+
+nlohmann::json CalibrationConfig::ToJson() const {
+  return {{"camera", {{"intrinsics", IntrinsicsToJson(camera)},
+                      {"cam_from_table", PoseToJson(cam_from_table)}}},
+          {"scanner", {{"intrinsics", IntrinsicsToJson(scanner)},
+                       {"scanner_from_table", PoseToJson(scanner_from_table)}}}};
+}
+
+Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string& source_name) {
+  Problems p;
+  RigConfig c;
+  JsonReader root(j, "$", p);
+  c.name = root.String("name", c.name);
+  root.ObjectMap("lines", [&](const std::string& name, JsonReader& r) {
+    LineConfig l;
+    ReadLine(r, l);
+    c.lines[name] = l;
+  });
+  root.Object("turntable", [&](JsonReader& r) { ReadTurntable(r, c.turntable); }, true);
+  root.Object("camera", [&](JsonReader& r) { ReadCamera(r, c.camera); }, true);
+  root.Object("range_scanner", [&](JsonReader& r) { ReadScanner(r, c.range_scanner); });
+  root.ObjectArray("lights", [&](JsonReader& r, std::size_t) {
+    LightConfig l;
+    l.id = static_cast<int>(r.Integer("id", 0, 0, 63, true));
+    l.line = r.String("line", "", true);
+    c.lights.push_back(l);
+  });
+  root.Object("button", [&](JsonReader& r) {
+    c.button.line = r.String("line", c.button.line);
+    c.button.debounce_ms = r.Number("debounce_ms", c.button.debounce_ms, 0, 1000);
+    c.button.long_press_ms = r.Number("long_press_ms", c.button.long_press_ms, 1, 60000);
+  });
+  c.status_led_line = root.String("status_led_line", c.status_led_line);
+  root.Object("calibration", [&](JsonReader& r) {
+    r.Object("camera", [&](JsonReader& cr) {
+      cr.Object("intrinsics", [&](JsonReader& kr) { ReadIntrinsics(kr, c.calibration.camera); }, true);
+      ReadPose(cr, "cam_from_table", c.calibration.cam_from_table, p, true);
+    }, true);
+    r.Object("scanner", [&](JsonReader& sr) {
+      sr.Object("intrinsics", [&](JsonReader& kr) { ReadIntrinsics(kr, c.calibration.scanner); }, true);
+      ReadPose(sr, "scanner_from_table", c.calibration.scanner_from_table, p, true);
+    }, true);
+  }, true);
+  root.ObjectMap("profiles", [&](const std::string& name, JsonReader& r) {
+    ProfileConfig prof;
+    r.ObjectArray("passes", [&](JsonReader& pr, std::size_t) {
+      PassConfig pc;
+      ReadPass(pr, pc);
+      prof.passes.push_back(pc);
+    }, true);
+    c.profiles[name] = prof;
+  }, true);
+  root.Object("uplink", [&](JsonReader& r) {
+    c.uplink.host = r.String("host", c.uplink.host);
+    c.uplink.port = static_cast<int>(r.Integer("port", c.uplink.port, 1, 65535));
+    c.uplink.spool_dir = r.String("spool_dir", c.uplink.spool_dir);
+    c.uplink.window = static_cast<int>(r.Integer("window", c.uplink.window, 1, 4096));
+    c.uplink.reconnect_ms = r.Number("reconnect_ms", c.uplink.reconnect_ms, 1, 600000);
+    c.uplink.ack_timeout_ms = r.Number("ack_timeout_ms", c.uplink.ack_timeout_ms, 10, 3.6e6);
+  });
+  root.Object("sim", [&](JsonReader& r) { ReadSim(r, c.sim, p); });
+  root.Finish();
+  if (p.empty()) CrossCheck(c, p);
+  if (c.range_scanner.rows != c.calibration.scanner.height ||
+      c.range_scanner.cols != c.calibration.scanner.width) {
+    if (p.empty())
+      p.Add("$.calibration.scanner.intrinsics", "size differs from $.range_scanner rows/cols");
+  }
+  ER_RETURN_IF_ERROR(p.ToStatus(source_name));
+  c.source = j;
+  out = std::move(c);
+  return Status::Ok();
+}
+
+Status LoadRigConfig(const std::string& path, RigConfig& out) {
+  nlohmann::json j;
+  ER_RETURN_IF_ERROR(ReadJsonFile(path, j));
+  return ParseRigConfig(j, out, path);
+}
+
+}  // namespace er

@@ -1,0 +1,156 @@
+#pragma once
+// The rig-config: what devices the rig has, how they are wired, its calibration, the scan
+// profiles and where frames go. Loaded and validated once, at the boundary (LoadRigConfig);
+// everything after that trusts it. The schema, key by key, is in rig-config/README.md.
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/geometry.h"
+#include "common/status.h"
+
+namespace er {
+
+// A digital line: a GPIO line on a chip (libgpiod), or a line of the simulated chip.
+struct LineConfig {
+  std::string backend = "sim";  // "sim" | "gpiod"
+  std::string chip = "sim0";    // gpiod: "gpiochip0" or "/dev/gpiochip0"; sim: any name
+  int offset = -1;              // line offset on the chip; -1 when `line_name` is used
+  std::string line_name;        // gpiod: find the line by its name instead of the offset
+  std::string direction = "output";  // "output" | "input"
+  bool active_low = false;
+  std::string bias = "as-is";   // inputs: "as-is" | "pull-up" | "pull-down" | "disable"
+};
+
+struct TurntableConfig {
+  std::string backend = "stepper";  // "stepper" (STEP/DIR/ENABLE lines) | "grbl" (serial board)
+  // stepper
+  std::string step_line = "step";
+  std::string dir_line = "dir";
+  std::string enable_line = "enable";
+  std::string index_line;           // home/index sensor input; empty when the table has none
+  int steps_per_rev = 200;          // full steps of the motor per motor revolution
+  int microsteps = 16;
+  double gear_ratio = 1.0;          // motor revolutions per table revolution
+  double max_speed_dps = 60.0;      // table degrees per second
+  double accel_dps2 = 120.0;        // table degrees per second squared
+  double pulse_us = 5.0;            // STEP high time
+  // grbl
+  std::string port = "/dev/ttyUSB0";
+  int baud = 115200;
+  std::string axis = "X";
+  double units_per_degree = 1.0;    // GRBL axis units per table degree
+  bool homing = false;
+  // both
+  double settle_ms = 150.0;         // wait after the last step before the table counts as settled
+  double timeout_ms = 30000.0;      // a move that takes longer is a fault
+};
+
+struct CameraConfig {
+  std::string backend = "sim";      // "sim" | "v4l2" | "libcamera"
+  std::string device;               // v4l2: "/dev/video0"; libcamera: camera id; sim: unused
+  int width = 640;
+  int height = 480;
+  std::string pixel_format = "RGB24";
+  double exposure_us = 8000.0;      // fixed for a whole pass (the method needs it)
+  double gain = 1.0;
+  std::vector<double> white_balance{1.0, 1.0, 1.0};  // R, G, B gains, fixed for a pass
+  double timeout_ms = 2000.0;       // a frame not delivered by then restarts the camera
+};
+
+struct RangeScannerConfig {
+  std::string backend = "sim";      // "sim" | "line-laser"
+  int rows = 240;                   // grid rows of one range image
+  int cols = 320;                   // grid columns
+  std::string laser_line = "laser"; // the laser the scanner switches
+};
+
+struct LightConfig {
+  int id = 0;                       // the light id written into the tags
+  std::string line;                 // the line that switches it
+};
+
+struct ButtonConfig {
+  std::string line;                 // empty: the rig has no button (use rigd --scan)
+  double debounce_ms = 30.0;
+  double long_press_ms = 1500.0;    // held this long: abort
+};
+
+struct CalibrationConfig {
+  Intrinsics camera;                // colour camera intrinsics
+  Pose3 cam_from_table = Pose3::Identity();
+  Intrinsics scanner;               // the range scanner's sampling grid as a pinhole
+  Pose3 scanner_from_table = Pose3::Identity();
+  nlohmann::json ToJson() const;
+};
+
+struct PassConfig {
+  std::string pass = "colour";      // "range" | "colour" | "calibration"
+  int count = 120;                  // number of table stops
+  double step_deg = 3.0;
+  double start_deg = 0.0;
+  std::vector<int> lights{0};       // colour passes: one pass per light id, in this order
+};
+
+struct ProfileConfig {
+  std::vector<PassConfig> passes;
+};
+
+struct UplinkConfig {
+  std::string host = "127.0.0.1";
+  int port = 7700;
+  std::string spool_dir = "/var/tmp/eigenrig/spool";
+  int window = 16;                  // frames in flight before waiting for acks
+  double reconnect_ms = 500.0;      // first retry delay; doubles up to 8x
+  double ack_timeout_ms = 10000.0;  // no ack for this long: drop the connection and resend
+};
+
+// Settings only the simulated devices read; real backends ignore this section.
+struct SimConfig {
+  std::string object = "default";   // "default" (generated) or an OBJ file path
+  std::string texture;              // PNG for the OBJ (optional)
+  double object_scale = 1.0;        // scale applied to an OBJ so it fits the table (metres)
+  struct Light {
+    int id = 0;
+    std::vector<double> position_table{0.6, -0.6, 0.8};  // metres, fixed frame
+    double intensity = 1.0;
+  };
+  std::vector<Light> lights;
+  double ambient = 0.08;
+  double specular = 0.45;           // Blinn-Phong specular weight
+  double shininess = 60.0;
+  double camera_noise_sigma = 0.8;  // sensor noise, 0-255 scale
+  int supersample = 2;              // rays per pixel along each axis
+  double range_noise_m = 0.0002;    // range noise sigma at 1 m; grows with range squared
+  int miss_step_every = 0;          // the table loses one step every N pulses (0: never)
+  double backlash_deg = 0.0;        // table angle error that follows the direction of motion
+  // The true poses when they differ from the calibration above (as a real rig's do).
+  std::optional<Pose3> true_cam_from_table;
+  std::optional<Pose3> true_scanner_from_table;
+  std::uint64_t seed = 1;
+};
+
+struct RigConfig {
+  std::string name = "rig";
+  std::map<std::string, LineConfig> lines;
+  TurntableConfig turntable;
+  CameraConfig camera;
+  RangeScannerConfig range_scanner;
+  std::vector<LightConfig> lights;
+  ButtonConfig button;
+  std::string status_led_line;      // empty: no LED
+  CalibrationConfig calibration;
+  std::map<std::string, ProfileConfig> profiles;
+  UplinkConfig uplink;
+  SimConfig sim;
+  nlohmann::json source;            // the JSON as loaded, to record with every capture
+};
+
+// Parses and validates; every problem is reported with its JSON path. Unknown keys are errors.
+Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string& source_name);
+Status LoadRigConfig(const std::string& path, RigConfig& out);
+
+}  // namespace er

@@ -1,0 +1,39 @@
+#pragma once
+// The factory: builds every device a rig-config names, each from the backend it names
+// ("sim", "gpiod", "grbl", "v4l2", ...). The firmware sees only the interfaces.
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "common/clock.h"
+#include "common/rig_config.h"
+#include "common/status.h"
+#include "hal/button.h"
+#include "hal/camera.h"
+#include "hal/digital_line.h"
+#include "hal/light.h"
+#include "hal/range_scanner.h"
+#include "hal/turntable.h"
+
+namespace er::hal {
+
+struct RigDevices {
+  std::unique_ptr<Turntable> turntable;
+  std::unique_ptr<Camera> camera;
+  std::unique_ptr<RangeScanner> range_scanner;   // null when the rig has none; owns its laser
+  std::map<int, std::unique_ptr<Light>> lights;  // by light id
+  std::unique_ptr<Button> button;                // null when the rig has none
+  std::unique_ptr<DigitalOutput> status_led;     // null when the rig has none
+  // Shared backend state (a simulated world, open GPIO chips) that the devices above use;
+  // declared last so it outlives them.
+  std::vector<std::shared_ptr<void>> backends;
+
+  // Every device that may have attachments, for the end of a session.
+  std::vector<Device*> AttachmentSources();
+};
+
+// Opens every configured device. Fails with the first device that cannot be opened, naming it
+// and the config key it came from.
+Status OpenRigDevices(const RigConfig& config, Clock& clock, RigDevices& out);
+
+}  // namespace er::hal
