@@ -1,0 +1,132 @@
+#include "common/rig_config.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "common/json_reader.h"
+
+namespace er {
+namespace {
+
+nlohmann::json SimJson() {
+  nlohmann::json j;
+  EXPECT_TRUE(ReadJsonFile(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json", j).ok());
+  return j;
+}
+
+// Parses j and returns the problem list ("" when it loads).
+std::string Problems(const nlohmann::json& j) {
+  RigConfig c;
+  Status s = ParseRigConfig(j, c, "test.json");
+  return s.ok() ? std::string() : s.message();
+}
+
+TEST(RigConfig, ShippedConfigsLoad) {
+  RigConfig c;
+  Status s = LoadRigConfig(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json", c);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(c.camera.width, 640);
+  EXPECT_EQ(c.profiles.at("default").passes.size(), 2u);
+  EXPECT_EQ(c.profiles.at("default").passes[1].count, 120);
+  EXPECT_EQ(c.lines.at("enable").active_low, true);
+  EXPECT_EQ(c.lights.size(), 2u);
+  EXPECT_NEAR(c.calibration.camera.fx, 900.0, 1e-9);
+}
+
+TEST(RigConfig, UnknownKeyIsAnErrorWithItsPath) {
+  auto j = SimJson();
+  j["camera"]["exposure"] = 5;  // the key is exposure_us
+  const std::string p = Problems(j);
+  EXPECT_NE(p.find("$.camera.exposure: unknown key"), std::string::npos) << p;
+}
+
+TEST(RigConfig, WrongTypeNamesFieldAndExpectation) {
+  auto j = SimJson();
+  j["camera"]["width"] = "wide";
+  const std::string p = Problems(j);
+  EXPECT_NE(p.find("$.camera.width: expected an integer"), std::string::npos) << p;
+  EXPECT_NE(p.find("\"wide\""), std::string::npos) << p;
+}
+
+TEST(RigConfig, OutOfRangeNamesTheRange) {
+  auto j = SimJson();
+  j["turntable"]["microsteps"] = 0;
+  const std::string p = Problems(j);
+  EXPECT_NE(p.find("$.turntable.microsteps: expected an integer in [1, 256], got 0"),
+            std::string::npos) << p;
+}
+
+TEST(RigConfig, MissingRequiredSection) {
+  auto j = SimJson();
+  j.erase("camera");
+  EXPECT_NE(Problems(j).find("$.camera: missing (required)"), std::string::npos);
+}
+
+TEST(RigConfig, BadEnumListsTheChoices) {
+  auto j = SimJson();
+  j["camera"]["backend"] = "webcam";
+  const std::string p = Problems(j);
+  EXPECT_NE(p.find("$.camera.backend: expected one of \"sim\", \"v4l2\", \"libcamera\""),
+            std::string::npos) << p;
+}
+
+TEST(RigConfig, BadPoseIsReported) {
+  auto j = SimJson();
+  j["calibration"]["camera"]["cam_from_table"][0] = 5.0;  // no longer a rotation
+  EXPECT_NE(Problems(j).find("$.calibration.camera.cam_from_table: the 3x3 block is not a rotation"),
+            std::string::npos);
+  j = SimJson();
+  j["calibration"]["camera"]["cam_from_table"] = {1, 2, 3};
+  EXPECT_NE(Problems(j).find("expected a 4x4 row-major array of 16 numbers"), std::string::npos);
+}
+
+TEST(RigConfig, LineReferencesAreCrossChecked) {
+  auto j = SimJson();
+  j["turntable"]["step_line"] = "stepp";
+  EXPECT_NE(Problems(j).find("$.turntable.step_line: names line \"stepp\", which is not in $.lines"),
+            std::string::npos);
+  j = SimJson();
+  j["button"]["line"] = "light0";  // an output used as an input
+  EXPECT_NE(Problems(j).find("$.button.line: line \"light0\" must be an input"), std::string::npos);
+  j = SimJson();
+  j["profiles"]["default"]["passes"][1]["lights"] = {0, 5};
+  EXPECT_NE(Problems(j).find("light id 5 is not in $.lights"), std::string::npos);
+}
+
+TEST(RigConfig, EveryProblemIsReportedAtOnce) {
+  auto j = SimJson();
+  j["camera"]["width"] = -1;
+  j["uplink"]["port"] = 70000;
+  j["sim"]["colour"] = "red";
+  const std::string p = Problems(j);
+  EXPECT_NE(p.find("3 problems"), std::string::npos) << p;
+  EXPECT_NE(p.find("$.camera.width"), std::string::npos);
+  EXPECT_NE(p.find("$.uplink.port"), std::string::npos);
+  EXPECT_NE(p.find("$.sim.colour: unknown key"), std::string::npos);
+}
+
+TEST(RigConfig, SyntaxErrorNamesFileLineAndColumn) {
+  const std::string path = ::testing::TempDir() + "/broken.json";
+  std::ofstream(path) << "{\n  \"name\": \"x\",\n  \"camera\": {,}\n}\n";
+  RigConfig c;
+  Status s = LoadRigConfig(path, c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(path + ":3:"), std::string::npos) << s.message();
+}
+
+TEST(RigConfig, MissingFile) {
+  RigConfig c;
+  Status s = LoadRigConfig("/nonexistent/rig.json", c);
+  EXPECT_EQ(s.code(), Code::kNotFound);
+  EXPECT_NE(s.message().find("/nonexistent/rig.json"), std::string::npos);
+}
+
+TEST(RigConfig, CalibrationSizeMustMatchCamera) {
+  auto j = SimJson();
+  j["camera"]["width"] = 1280;
+  EXPECT_NE(Problems(j).find("$.calibration.camera: size differs"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace er
