@@ -19,7 +19,7 @@ struct TriMesh {
   std::vector<Eigen::Vector2f> uvs;          // empty or one per vertex
   std::vector<Eigen::Vector3i> faces;        // counter-clockwise seen from outside
 
-  // Area-weighted vertex normals from the faces.
+  // Area-weighted vertex normals from the faces; a vertex on no face gets a zero normal.
   void ComputeNormals();
   // Every index in range, every attribute array empty or of vertex count, every value finite.
   Status Validate(const std::string& name) const;

@@ -28,6 +28,11 @@ struct RangeScan {
 // element vertex (x y z intensity), element range_grid (rows*cols lists of 0 or 1 vertex index).
 // We write binary little-endian; the reader takes ASCII (as in Stanford's files) and binary,
 // with or without intensity.
+// Rows are kept in the file's order: row r is the r-th run of `cols` range_grid entries. In
+// Stanford's Cyberware files that puts the bottom of the object first (row 0 has the smallest y,
+// y up; columns run along +x), so such a grid is upside down as an image. A file without an
+// intensity property (Stanford's) reads with reflectance 0 everywhere. A grid cell listing more
+// than one vertex, or a vertex index out of range, is an error; vertices no cell uses are dropped.
 std::vector<std::uint8_t> RangeScanPlyBytes(const RangeScan& scan);
 Status ParseRangeScanPly(std::span<const std::uint8_t> bytes, const std::string& name,
                          RangeScan& out);
