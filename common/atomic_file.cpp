@@ -72,12 +72,13 @@ Status WriteFileAtomic(const std::string& path, const std::string& text) {
 }
 
 Status ReadFile(const std::string& path, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return {Code::kNotFound, path + ": cannot open"};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return {Code::kIo, path + ": read failed"};
-  out = ss.str();
+  const std::streamoff size = in.tellg();
+  if (size < 0) return {Code::kIo, path + ": cannot tell its size"};
+  out.resize(static_cast<std::size_t>(size));
+  in.seekg(0);
+  if (!in.read(out.data(), size)) return {Code::kIo, path + ": read failed"};
   return Status::Ok();
 }
 
