@@ -1,0 +1,203 @@
+#include "hal/rig_devices.h"
+
+#include <functional>
+
+#include "hal/drivers/gpio_button.h"
+#include "hal/drivers/gpio_light.h"
+#include "hal/drivers/stepper_turntable.h"
+#include "hal/sim/sim_camera.h"
+#include "hal/sim/sim_range_scanner.h"
+#include "hal/sim/sim_world.h"
+
+namespace er::hal {
+namespace {
+
+// What the makers share while one rig is opened.
+struct Context {
+  const RigConfig& config;
+  Clock& clock;
+  RigDevices& out;
+  std::shared_ptr<sim::SimWorld> sim;  // made on first use of a "sim" backend
+
+  Status Sim(sim::SimWorld*& world) {
+    if (!sim) {
+      ER_RETURN_IF_ERROR(CheckSimOffsets());
+      ER_RETURN_IF_ERROR(sim::SimWorld::Create(config, clock, sim));
+      out.backends.push_back(sim);
+    }
+    world = sim.get();
+    return Status::Ok();
+  }
+
+  // One simulated chip serves every "sim" line, so two lines must not share an offset.
+  Status CheckSimOffsets() const {
+    std::map<int, std::string> used;
+    for (const auto& [key, line] : config.lines) {
+      if (line.backend != "sim") continue;
+      if (line.offset < 0)
+        return {Code::kInvalidArgument, "$.lines." + key + ": a sim line needs an offset"};
+      auto [it, fresh] = used.emplace(line.offset, key);
+      if (!fresh)
+        return {Code::kInvalidArgument, "$.lines." + key + ": sim offset " +
+                                            std::to_string(line.offset) +
+                                            " is also used by $.lines." + it->second};
+    }
+    return Status::Ok();
+  }
+};
+
+Status NotBuilt(const std::string& where, const std::string& backend) {
+  return {Code::kUnsupported, where + ": backend " + backend + " is not available in this build"};
+}
+
+// The backend tables: a new backend (gpiod, grbl, v4l2, libcamera) is one more entry.
+template <class T>
+using Maker = std::function<Status(Context&, std::unique_ptr<T>&)>;
+
+struct LineBackend {
+  std::function<Status(Context&, const std::string& key, std::unique_ptr<DigitalOutput>&)> output;
+  std::function<Status(Context&, const std::string& key, std::unique_ptr<DigitalInput>&)> input;
+};
+
+const std::map<std::string, LineBackend>& LineBackends() {
+  static const std::map<std::string, LineBackend> table = {
+      {"sim",
+       {[](Context& c, const std::string& key, std::unique_ptr<DigitalOutput>& out) {
+          sim::SimWorld* w = nullptr;
+          ER_RETURN_IF_ERROR(c.Sim(w));
+          return w->OpenOutput(key, out);
+        },
+        [](Context& c, const std::string& key, std::unique_ptr<DigitalInput>& out) {
+          sim::SimWorld* w = nullptr;
+          ER_RETURN_IF_ERROR(c.Sim(w));
+          return w->OpenInput(key, out);
+        }}},
+  };
+  return table;
+}
+
+template <class T, class Table>
+Status MakeFrom(const Table& table, const std::string& backend, const std::string& where,
+                Context& c, std::unique_ptr<T>& out) {
+  auto it = table.find(backend);
+  if (it == table.end()) return NotBuilt(where, backend);
+  return it->second(c, out).Prefixed(where);
+}
+
+const LineBackend* FindLine(Context& c, const std::string& key, Status& status) {
+  auto line = c.config.lines.find(key);
+  if (line == c.config.lines.end()) {
+    status = {Code::kNotFound, "$.lines." + key + ": no such line"};
+    return nullptr;
+  }
+  auto it = LineBackends().find(line->second.backend);
+  if (it == LineBackends().end()) {
+    status = NotBuilt("$.lines." + key, line->second.backend);
+    return nullptr;
+  }
+  return &it->second;
+}
+
+Status OpenOutput(Context& c, const std::string& key, std::unique_ptr<DigitalOutput>& out) {
+  Status s;
+  const LineBackend* b = FindLine(c, key, s);
+  return b ? b->output(c, key, out) : s;
+}
+
+Status OpenInput(Context& c, const std::string& key, std::unique_ptr<DigitalInput>& out) {
+  Status s;
+  const LineBackend* b = FindLine(c, key, s);
+  return b ? b->input(c, key, out) : s;
+}
+
+Status MakeStepper(Context& c, std::unique_ptr<Turntable>& out) {
+  const TurntableConfig& t = c.config.turntable;
+  std::unique_ptr<DigitalOutput> step, dir, enable;
+  std::unique_ptr<DigitalInput> index;
+  ER_RETURN_IF_ERROR(OpenOutput(c, t.step_line, step));
+  ER_RETURN_IF_ERROR(OpenOutput(c, t.dir_line, dir));
+  if (!t.enable_line.empty()) ER_RETURN_IF_ERROR(OpenOutput(c, t.enable_line, enable));
+  if (!t.index_line.empty()) ER_RETURN_IF_ERROR(OpenInput(c, t.index_line, index));
+  out = std::make_unique<StepperTurntable>(t, std::move(step), std::move(dir), std::move(enable),
+                                           std::move(index), c.clock);
+  return Status::Ok();
+}
+
+const std::map<std::string, Maker<Turntable>>& TurntableBackends() {
+  static const std::map<std::string, Maker<Turntable>> table = {{"stepper", MakeStepper}};
+  return table;
+}
+
+const std::map<std::string, Maker<Camera>>& CameraBackends() {
+  static const std::map<std::string, Maker<Camera>> table = {
+      {"sim", [](Context& c, std::unique_ptr<Camera>& out) {
+         sim::SimWorld* w = nullptr;
+         ER_RETURN_IF_ERROR(c.Sim(w));
+         out = std::make_unique<sim::SimCamera>(*w);
+         return Status::Ok();
+       }}};
+  return table;
+}
+
+const std::map<std::string, Maker<RangeScanner>>& ScannerBackends() {
+  static const std::map<std::string, Maker<RangeScanner>> table = {
+      {"sim", [](Context& c, std::unique_ptr<RangeScanner>& out) {
+         sim::SimWorld* w = nullptr;
+         ER_RETURN_IF_ERROR(c.Sim(w));
+         out = std::make_unique<sim::SimRangeScanner>(*w);
+         return Status::Ok();
+       }}};
+  return table;
+}
+
+Status OpenAll(Context& c) {
+  const RigConfig& cfg = c.config;
+  RigDevices& out = c.out;
+  ER_RETURN_IF_ERROR(MakeFrom(TurntableBackends(), cfg.turntable.backend, "$.turntable", c,
+                              out.turntable));
+  ER_RETURN_IF_ERROR(MakeFrom(CameraBackends(), cfg.camera.backend, "$.camera", c, out.camera));
+  ER_RETURN_IF_ERROR(MakeFrom(ScannerBackends(), cfg.range_scanner.backend, "$.range_scanner", c,
+                              out.range_scanner));
+  for (const LightConfig& l : cfg.lights) {
+    std::unique_ptr<DigitalOutput> line;
+    ER_RETURN_IF_ERROR(OpenOutput(c, l.line, line));
+    out.lights[l.id] = std::make_unique<GpioLight>(std::move(line), c.clock);
+  }
+  if (!cfg.button.line.empty()) {
+    std::unique_ptr<DigitalInput> line;
+    ER_RETURN_IF_ERROR(OpenInput(c, cfg.button.line, line));
+    out.button = std::make_unique<GpioButton>(cfg.button, std::move(line), c.clock);
+  }
+  if (!cfg.status_led_line.empty())
+    ER_RETURN_IF_ERROR(OpenOutput(c, cfg.status_led_line, out.status_led));
+  return Status::Ok();
+}
+
+Status Open(Context& c) {
+  Status s = OpenAll(c);
+  if (!s.ok()) c.out = RigDevices{};  // nothing half-open survives a failure
+  return s;
+}
+
+}  // namespace
+
+std::vector<Device*> RigDevices::AttachmentSources() {
+  std::vector<Device*> sources;
+  if (camera) sources.push_back(camera.get());
+  if (range_scanner) sources.push_back(range_scanner.get());
+  if (turntable) sources.push_back(turntable.get());
+  return sources;
+}
+
+Status OpenRigDevices(const RigConfig& config, Clock& clock, RigDevices& out) {
+  Context c{config, clock, out, nullptr};
+  return Open(c);
+}
+
+Status OpenRigDevices(std::shared_ptr<sim::SimWorld> world, RigDevices& out) {
+  Context c{world->config, world->clock, out, world};
+  out.backends.push_back(world);
+  return Open(c);
+}
+
+}  // namespace er::hal

@@ -17,6 +17,10 @@
 
 namespace er::hal {
 
+namespace sim {
+struct SimWorld;
+}
+
 struct RigDevices {
   std::unique_ptr<Turntable> turntable;
   std::unique_ptr<Camera> camera;
@@ -35,5 +39,8 @@ struct RigDevices {
 // Opens every configured device. Fails with the first device that cannot be opened, naming it
 // and the config key it came from.
 Status OpenRigDevices(const RigConfig& config, Clock& clock, RigDevices& out);
+// As above, with every "sim" device on a world the caller made (and its config and clock), so a
+// test can press the button, inject faults and read the truth.
+Status OpenRigDevices(std::shared_ptr<sim::SimWorld> world, RigDevices& out);
 
 }  // namespace er::hal

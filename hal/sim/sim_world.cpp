@@ -1,1 +1,81 @@
-// placeholder: being written
+#include "hal/sim/sim_world.h"
+
+namespace er::hal::sim {
+namespace {
+
+std::string ChipName(const RigConfig& config) {
+  for (const auto& [key, line] : config.lines)
+    if (line.backend == "sim") return line.chip;
+  return "sim0";
+}
+
+const LineConfig* SimLine(const RigConfig& config, const std::string& key) {
+  auto it = config.lines.find(key);
+  if (it == config.lines.end() || it->second.backend != "sim") return nullptr;
+  return &it->second;
+}
+
+Status NotSimLine(const std::string& key) {
+  return {Code::kNotFound, "$.lines." + key + ": no such sim line"};
+}
+
+}  // namespace
+
+SimWorld::SimWorld(const RigConfig& cfg, Clock& clk)
+    : config(cfg), clock(clk), chip(ChipName(cfg), clk), table(cfg, chip) {
+  // Inputs start released (a pulled-up active-low button reads high); the table has already set
+  // its index sensor from its angle.
+  for (const auto& [key, line] : config.lines) {
+    if (line.backend != "sim" || line.direction != "input" || key == config.turntable.index_line)
+      continue;
+    chip.InitInput(line.offset, line.active_low);
+  }
+  scene_status = MakeScene(config, scene);
+  if (scene_status.ok() && !scene) scene_status = {Code::kFault, "sim: MakeScene made no scene"};
+}
+
+Status SimWorld::Create(const RigConfig& config, Clock& clock, std::shared_ptr<SimWorld>& out) {
+  auto world = std::make_shared<SimWorld>(config, clock);
+  if (!world->scene_status.ok()) return world->scene_status.Prefixed("sim scene");
+  out = std::move(world);
+  return Status::Ok();
+}
+
+bool SimWorld::LineAsserted(const std::string& key) const {
+  const LineConfig* line = SimLine(config, key);
+  if (!line) return false;
+  const bool level = line->direction == "input" ? chip.InputValue(line->offset)
+                                                : chip.OutputValue(line->offset);
+  return level != line->active_low;
+}
+
+bool SimWorld::LightOn(int light_id) const {
+  for (const LightConfig& l : config.lights)
+    if (l.id == light_id) return LineAsserted(l.line);
+  return false;
+}
+
+bool SimWorld::LaserOn() const { return LineAsserted(config.range_scanner.laser_line); }
+
+Status SimWorld::OpenOutput(const std::string& key, std::unique_ptr<DigitalOutput>& out) {
+  const LineConfig* line = SimLine(config, key);
+  if (!line) return NotSimLine(key);
+  out = chip.OpenOutput(line->offset, key, line->active_low);
+  return Status::Ok();
+}
+
+Status SimWorld::OpenInput(const std::string& key, std::unique_ptr<DigitalInput>& out) {
+  const LineConfig* line = SimLine(config, key);
+  if (!line) return NotSimLine(key);
+  out = chip.OpenInput(line->offset, key, line->active_low);
+  return Status::Ok();
+}
+
+Status SimWorld::DriveLine(const std::string& key, bool asserted, Nanos t) {
+  const LineConfig* line = SimLine(config, key);
+  if (!line) return NotSimLine(key);
+  chip.DriveInput(line->offset, asserted != line->active_low, t);
+  return Status::Ok();
+}
+
+}  // namespace er::hal::sim

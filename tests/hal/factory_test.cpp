@@ -1,0 +1,113 @@
+#include "hal/rig_devices.h"
+
+#include <gtest/gtest.h>
+
+#include "hal/sim/sim_world.h"
+
+namespace er::hal {
+namespace {
+
+RigConfig SimConfig() {
+  RigConfig c;
+  Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return c;
+}
+
+TEST(RigDevices, SimConfigOpensEveryDevice) {
+  const RigConfig config = SimConfig();
+  VirtualClock clock;
+  RigDevices d;
+  Status s = OpenRigDevices(config, clock, d);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_NE(d.turntable, nullptr);
+  EXPECT_NE(d.camera, nullptr);
+  EXPECT_NE(d.range_scanner, nullptr);
+  EXPECT_EQ(d.lights.size(), 2u);
+  EXPECT_TRUE(d.lights.count(0) && d.lights.count(1));
+  EXPECT_NE(d.button, nullptr);
+  EXPECT_NE(d.status_led, nullptr);
+  EXPECT_EQ(d.backends.size(), 1u);  // one world for every sim device
+  const std::vector<Device*> sources = d.AttachmentSources();
+  ASSERT_EQ(sources.size(), 3u);
+  EXPECT_EQ(sources[0], d.camera.get());
+  EXPECT_EQ(sources[2], d.turntable.get());
+}
+
+TEST(RigDevices, DevicesShareTheCallersWorld) {
+  const RigConfig config = SimConfig();
+  VirtualClock clock;
+  std::shared_ptr<sim::SimWorld> world;
+  ASSERT_TRUE(sim::SimWorld::Create(config, clock, world).ok());
+  RigDevices d;
+  Status s = OpenRigDevices(world, d);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+
+  ASSERT_TRUE(d.turntable->Enable(true).ok());
+  ASSERT_TRUE(d.turntable->MoveTo(3.0).ok());
+  EXPECT_NEAR(world->table.RestAngle(), 3.0, 0.03);
+
+  Nanos switched = 0;
+  EXPECT_FALSE(world->LightOn(1));
+  ASSERT_TRUE(d.lights.at(1)->Set(true, switched).ok());
+  EXPECT_TRUE(world->LightOn(1));
+  EXPECT_FALSE(world->LightOn(0));
+  EXPECT_EQ(switched, clock.Now());
+
+  // The button is active low on the chip; DriveLine takes the logical value.
+  const Nanos t = clock.Now();
+  ASSERT_TRUE(world->DriveLine("button", true, t + Ms(100)).ok());
+  ASSERT_TRUE(world->DriveLine("button", false, t + Ms(300)).ok());
+  Press p = Press::kLong;
+  ASSERT_TRUE(d.button->WaitPress(Ms(2000), p).ok());
+  EXPECT_EQ(p, Press::kShort);
+
+  ASSERT_TRUE(d.status_led->Set(true).ok());
+  EXPECT_TRUE(world->LineAsserted("led"));
+}
+
+TEST(RigDevices, GpiodLineIsUnsupportedAndNamed) {
+  RigConfig config = SimConfig();
+  config.lines["step"].backend = "gpiod";
+  VirtualClock clock;
+  RigDevices d;
+  Status s = OpenRigDevices(config, clock, d);
+  EXPECT_EQ(s.code(), Code::kUnsupported);
+  EXPECT_NE(s.message().find("$.lines.step: backend gpiod is not available"), std::string::npos)
+      << s.message();
+  EXPECT_EQ(d.turntable, nullptr);  // nothing half-open
+  EXPECT_TRUE(d.backends.empty());
+}
+
+TEST(RigDevices, UnbuiltDeviceBackendsAreUnsupported) {
+  VirtualClock clock;
+  {
+    RigConfig config = SimConfig();
+    config.turntable.backend = "grbl";
+    RigDevices d;
+    Status s = OpenRigDevices(config, clock, d);
+    EXPECT_EQ(s.code(), Code::kUnsupported);
+    EXPECT_NE(s.message().find("$.turntable"), std::string::npos) << s.message();
+  }
+  {
+    RigConfig config = SimConfig();
+    config.camera.backend = "v4l2";
+    RigDevices d;
+    Status s = OpenRigDevices(config, clock, d);
+    EXPECT_EQ(s.code(), Code::kUnsupported);
+    EXPECT_NE(s.message().find("$.camera"), std::string::npos) << s.message();
+  }
+}
+
+TEST(RigDevices, SimLinesMustNotShareAnOffset) {
+  RigConfig config = SimConfig();
+  config.lines["led"].offset = config.lines["laser"].offset;
+  VirtualClock clock;
+  RigDevices d;
+  Status s = OpenRigDevices(config, clock, d);
+  EXPECT_EQ(s.code(), Code::kInvalidArgument);
+  EXPECT_NE(s.message().find("$.lines.led"), std::string::npos) << s.message();
+}
+
+}  // namespace
+}  // namespace er::hal
