@@ -10,9 +10,27 @@ file(GLOB ER_HAL_SIM_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp
 add_library(er_hal_sim ${ER_HAL_SIM_SRC})
 target_link_libraries(er_hal_sim PUBLIC er_common er_hal_drivers)
 if(ER_WITH_SIM_RENDERER)
-  target_link_libraries(er_hal_sim PRIVATE embree)
+  # The renderer and its object loaders come together: Embree, tinyobjloader, libpng.
+  find_package(tinyobjloader REQUIRED)
+  find_package(PNG REQUIRED)
+  target_link_libraries(er_hal_sim PRIVATE embree tinyobjloader::tinyobjloader PNG::PNG Threads::Threads)
   target_compile_definitions(er_hal_sim PRIVATE ER_HAVE_EMBREE=1)
 endif()
 
+# Real backends: GPIO lines over libgpiod 1.6 (C++ bindings), serial ports over libserial, and the
+# GRBL motion-board table over any hal::SerialPort (Debian: libgpiod-dev, libserial-dev).
+pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
+pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
+file(GLOB ER_HAL_GPIOD_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpiod/*.cpp)
+add_library(er_hal_gpiod ${ER_HAL_GPIOD_SRC})
+target_link_libraries(er_hal_gpiod PUBLIC er_common PkgConfig::GPIODCXX)
+file(GLOB ER_HAL_SERIAL_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serial/*.cpp)
+add_library(er_hal_serial ${ER_HAL_SERIAL_SRC})
+target_link_libraries(er_hal_serial PUBLIC er_common PRIVATE PkgConfig::LIBSERIAL)
+file(GLOB ER_HAL_GRBL_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/grbl/*.cpp)
+add_library(er_hal_grbl ${ER_HAL_GRBL_SRC})
+target_link_libraries(er_hal_grbl PUBLIC er_common)
+
 add_library(er_hal rig_devices.cpp)
-target_link_libraries(er_hal PUBLIC er_common er_hal_drivers PRIVATE er_hal_sim)
+target_link_libraries(er_hal PUBLIC er_common er_hal_drivers PRIVATE er_hal_sim
+                      er_hal_gpiod er_hal_serial er_hal_grbl)

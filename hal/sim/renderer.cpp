@@ -1,0 +1,128 @@
+// Colour images: supersampled primary rays through the pinhole, Blinn-Phong shading with
+// shadow rays to every light that is on, then exposure, white balance, sRGB encoding and
+// Gaussian sensor noise on the 8-bit scale.
+#ifdef ER_HAVE_EMBREE
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "hal/sim/renderer.h"
+
+namespace er::hal::sim {
+
+void ParallelRows(int rows, const std::function<void(int)>& fn) {
+  const int threads = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
+  std::atomic<int> next{0};
+  auto work = [&] {
+    for (int r = next++; r < rows; r = next++) fn(r);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& th : pool) th.join();
+}
+
+double CellRng::Gaussian() {  // Box-Muller
+  const double u1 = Uniform(), u2 = Uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+namespace {
+
+using V3 = Eigen::Vector3f;
+
+struct LitLight {
+  V3 position;      // world frame, at this table angle
+  float intensity;  // already scaled so the falloff is 1 at the table centre
+  float ref_dist2;
+};
+
+// Offsets shadow-ray origins off the surface: well above float noise at the object's scale.
+constexpr float kSurfaceEps = 2e-5f;
+
+V3 Shade(const SceneView& view, const std::vector<LitLight>& lights, const V3& org, const V3& dir,
+         const RayHit& hit) {
+  const TriMesh& mesh = view.mesh;
+  const Eigen::Vector3i& tri = mesh.faces[hit.face];
+  const V3 p = org + hit.t * dir;
+  const float b0 = 1 - hit.b1 - hit.b2;
+  V3 n = (b0 * mesh.normals[tri[0]] + hit.b1 * mesh.normals[tri[1]] + hit.b2 * mesh.normals[tri[2]]).normalized();
+  V3 ng = view.face_normals[hit.face];
+  if (ng.dot(dir) > 0) {  // seen from behind (open meshes): light the side we see
+    ng = -ng;
+    n = -n;
+  }
+  const V3 albedo = view.texture.AlbedoAt(hit.face, hit.b1, hit.b2, p);
+  V3 c = albedo * static_cast<float>(view.shading.ambient);
+  const V3 shadow_org = p + kSurfaceEps * ng;
+  for (const LitLight& l : lights) {
+    V3 to = l.position - p;
+    const float d2 = to.squaredNorm();
+    const float d = std::sqrt(d2);
+    to /= d;
+    const float ndl = n.dot(to);
+    if (ndl <= 0 || ng.dot(to) <= 0) continue;
+    if (view.caster.Occluded(shadow_org, to, 0, d)) continue;
+    const float e = l.intensity * l.ref_dist2 / d2;
+    const V3 h = (to - dir).normalized();
+    const float spec = std::pow(std::max(0.0f, n.dot(h)), static_cast<float>(view.shading.shininess));
+    c += albedo * (e * ndl) + V3::Constant(static_cast<float>(view.shading.specular) * e * spec);
+  }
+  return c;
+}
+
+float SrgbEncode(float c) {
+  c = std::clamp(c, 0.0f, 1.0f);
+  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderRequest& req) {
+  const Intrinsics& k = req.intrinsics;
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(k.width) * k.height * 3, 0);
+  const Pose3 world_from_cam = req.cam_from_world.inverse();
+  const Eigen::Matrix3f r_wc = world_from_cam.linear().cast<float>();
+  const V3 org = world_from_cam.translation().cast<float>();
+  const Pose3 world_from_table = req.table_from_world.inverse();
+
+  std::vector<LitLight> lights;
+  for (const SceneLight& l : view.lights)
+    if (std::find(req.lights_on.begin(), req.lights_on.end(), l.id) != req.lights_on.end())
+      lights.push_back({(world_from_table * l.position_table).cast<float>(), static_cast<float>(l.intensity),
+                        static_cast<float>(l.position_table.squaredNorm())});
+
+  const int ss = std::max(1, req.supersample);
+  const float inv_samples = 1.0f / static_cast<float>(ss * ss);
+  V3 gain(static_cast<float>(req.white_balance[0]), static_cast<float>(req.white_balance[1]),
+          static_cast<float>(req.white_balance[2]));
+  gain *= static_cast<float>(req.exposure_scale);
+  const float inf = std::numeric_limits<float>::infinity();
+
+  ParallelRows(k.height, [&](int y) {
+    for (int x = 0; x < k.width; ++x) {
+      V3 sum = V3::Zero();
+      for (int sy = 0; sy < ss; ++sy)
+        for (int sx = 0; sx < ss; ++sx) {
+          const double u = x + (sx + 0.5) / ss, v = y + (sy + 0.5) / ss;
+          const V3 dir = (r_wc * k.Unproject(u, v).cast<float>()).normalized();
+          const RayHit hit = view.caster.Intersect(org, dir, 0, inf);
+          if (hit.hit) sum += Shade(view, lights, org, dir, hit);
+        }
+      const std::size_t pix = static_cast<std::size_t>(y) * k.width + x;
+      const V3 linear = (sum * inv_samples).cwiseProduct(gain);
+      CellRng rng(req.noise_seed, pix);
+      for (int ch = 0; ch < 3; ++ch) {
+        double value = 255.0 * SrgbEncode(linear[ch]);
+        if (req.noise_sigma > 0) value += req.noise_sigma * rng.Gaussian();
+        img[pix * 3 + ch] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0l, 255l));
+      }
+    }
+  });
+  return img;
+}
+
+}  // namespace er::hal::sim
+#endif  // ER_HAVE_EMBREE

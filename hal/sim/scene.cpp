@@ -1,0 +1,99 @@
+#include "hal/sim/scene.h"
+
+#include <chrono>
+#include <mutex>
+
+#include "common/log.h"
+
+#ifdef ER_HAVE_EMBREE
+#include "hal/sim/default_object.h"
+#include "hal/sim/obj_loader.h"
+#include "hal/sim/renderer.h"
+#endif
+
+namespace er::hal::sim {
+
+#ifdef ER_HAVE_EMBREE
+namespace {
+
+// The generated object never changes: build it once per process (tests make many worlds).
+const TriMesh& DefaultMesh() {
+  static std::once_flag once;
+  static TriMesh mesh;
+  std::call_once(once, [] { mesh = MakeDefaultObjectMesh(); });
+  return mesh;
+}
+
+class RayCastScene final : public Scene {
+ public:
+  RayCastScene(TriMesh mesh, std::unique_ptr<SurfaceTexture> texture, std::vector<SceneLight> lights,
+               ShadingParams shading)
+      : mesh_(std::move(mesh)), texture_(std::move(texture)), lights_(std::move(lights)), shading_(shading) {
+    face_normals_.reserve(mesh_.faces.size());
+    for (const auto& f : mesh_.faces) {
+      const Eigen::Vector3f n =
+          (mesh_.vertices[f[1]] - mesh_.vertices[f[0]]).cross(mesh_.vertices[f[2]] - mesh_.vertices[f[0]]);
+      const float len = n.norm();
+      face_normals_.push_back(len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ());
+    }
+  }
+  Status Build() { return RayCaster::Create(mesh_, caster_); }
+
+  const TriMesh& Mesh() const override { return mesh_; }
+  const std::vector<SceneLight>& Lights() const override { return lights_; }
+  std::vector<std::uint8_t> RenderColour(const RenderRequest& req) const override {
+    return RenderColourImage(View(), req);
+  }
+  RangeScan ScanRange(const Pose3& scanner_from_world, const Intrinsics& grid, double noise_m_at_1m,
+                      std::uint64_t seed) const override {
+    return ScanRangeImage(View(), scanner_from_world, grid, noise_m_at_1m, seed);
+  }
+
+ private:
+  SceneView View() const { return {mesh_, face_normals_, *texture_, *caster_, lights_, shading_}; }
+
+  TriMesh mesh_;
+  std::vector<Eigen::Vector3f> face_normals_;
+  std::unique_ptr<SurfaceTexture> texture_;
+  std::vector<SceneLight> lights_;
+  ShadingParams shading_;
+  std::unique_ptr<RayCaster> caster_;
+};
+
+}  // namespace
+#endif  // ER_HAVE_EMBREE
+
+Status MakeScene(const RigConfig& config, std::shared_ptr<const Scene>& out) {
+#ifndef ER_HAVE_EMBREE
+  (void)config;
+  out.reset();
+  return {Code::kUnsupported, "scene: this build has no renderer (configured with ER_WITH_SIM_RENDERER=OFF)"};
+#else
+  const auto t0 = std::chrono::steady_clock::now();
+  const SimConfig& sim = config.sim;
+  TriMesh mesh;
+  std::unique_ptr<SurfaceTexture> texture;
+  if (sim.object == "default") {
+    mesh = DefaultMesh();
+    texture = std::make_unique<DefaultObjectTexture>();
+  } else {
+    LoadedObject obj;
+    ER_RETURN_IF_ERROR(LoadObjObject(sim.object, sim.texture, sim.object_scale, obj).Prefixed("sim.object"));
+    mesh = std::move(obj.mesh);
+    texture = std::move(obj.texture);
+  }
+  std::vector<SceneLight> lights;
+  for (const auto& l : sim.lights)
+    lights.push_back({l.id, Vec3(l.position_table[0], l.position_table[1], l.position_table[2]), l.intensity});
+  auto scene = std::make_shared<RayCastScene>(std::move(mesh), std::move(texture), std::move(lights),
+                                              ShadingParams{sim.ambient, sim.specular, sim.shininess});
+  ER_RETURN_IF_ERROR(scene->Build());
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  Log("sim")->debug("scene '{}': {} vertices, {} triangles, {} lights, built in {:.0f} ms", sim.object,
+                    scene->Mesh().vertices.size(), scene->Mesh().faces.size(), scene->Lights().size(), ms);
+  out = std::move(scene);
+  return Status::Ok();
+#endif
+}
+
+}  // namespace er::hal::sim

@@ -1,0 +1,66 @@
+#include "hal/sim/sim_range_scanner.h"
+
+namespace er::hal::sim {
+namespace {
+
+// A line laser sweeps the object in about this long.
+constexpr Nanos kScanTimeNs = 200 * kNsPerMs;
+
+// The scanner's calibrated grid for the configured rows x cols.
+Intrinsics ScanGrid(const RigConfig& config) {
+  Intrinsics k = config.calibration.scanner;
+  const int cols = config.range_scanner.cols, rows = config.range_scanner.rows;
+  if (k.width == cols && k.height == rows) return k;
+  const double sx = static_cast<double>(cols) / k.width, sy = static_cast<double>(rows) / k.height;
+  k.fx *= sx;
+  k.cx *= sx;
+  k.fy *= sy;
+  k.cy *= sy;
+  k.width = cols;
+  k.height = rows;
+  return k;
+}
+
+}  // namespace
+
+SimRangeScanner::SimRangeScanner(SimWorld& world) : world_(world) {
+  // A missing laser line leaves laser_ null; Scan reports it.
+  (void)world_.OpenOutput(world_.config.range_scanner.laser_line, laser_);
+}
+
+Status SimRangeScanner::Scan(RangeCapture& out) {
+  if (!laser_)
+    return {Code::kNotFound, "sim-scanner: laser line '" + world_.config.range_scanner.laser_line + "' is not a sim line"};
+  if (!world_.scene)
+    return world_.scene_status.ok() ? Status(Code::kFault, "sim-scanner: no scene")
+                                    : world_.scene_status.Prefixed("sim-scanner");
+  ER_RETURN_IF_ERROR(laser_->Set(true));
+  Clock& clock = world_.clock;
+  const RigConfig& config = world_.config;
+  const Nanos t = clock.Now();
+  const double angle = world_.table.TrueAngleAt(t);
+  const Pose3 scanner_from_table =
+      config.sim.true_scanner_from_table.value_or(config.calibration.scanner_from_table);
+  const Pose3 scanner_from_world = scanner_from_table * TableFromWorld(angle);
+  const Intrinsics grid = ScanGrid(config);
+  out.scan = world_.scene->ScanRange(scanner_from_world, grid, config.sim.range_noise_m,
+                                     config.sim.seed * 7919u + scans_ + 1);
+  out.capture_ns = t;
+  out.exposure_us = static_cast<double>(kScanTimeNs) / 1e3;
+  clock.SleepUntil(t + kScanTimeNs);
+  const Status off = laser_->Set(false);
+  truth_.push_back({{"scan", scans_},
+                    {"capture_ns", t},
+                    {"table_angle_deg", angle},
+                    {"scanner_from_world", PoseToJson(scanner_from_world)},
+                    {"intrinsics", IntrinsicsToJson(grid)}});
+  ++scans_;
+  return off;
+}
+
+std::vector<Attachment> SimRangeScanner::Attachments() {
+  const std::string json = nlohmann::json{{"scans", truth_}}.dump(1);
+  return {{"ground_truth/scanner_truth.json", std::vector<std::uint8_t>(json.begin(), json.end())}};
+}
+
+}  // namespace er::hal::sim
