@@ -1,1 +1,285 @@
-int main() { return 1; }
+// rigd: the EigenRig firmware (protocol.md). Loads the rig-config, opens the devices, streams
+// the spool to the host, and runs scan profiles on --scan or on button presses until a signal.
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "common/clock.h"
+#include "common/log.h"
+#include "common/rig_config.h"
+#include "firmware/sequencer.h"
+#include "firmware/spool.h"
+#include "firmware/uplink.h"
+#include "hal/rig_devices.h"
+
+namespace {
+
+constexpr int kExitFault = 1;
+constexpr int kExitBadConfig = 2;
+
+struct Args {
+  std::string config = "rig-config/sim.json";
+  std::string scan;
+  bool check_config = false;
+  std::string host;
+  int port = 0;
+  std::string spool;
+  std::string clock = "real";
+  double drain_timeout_s = 30;
+  std::string log_level;
+};
+
+// Receives SIGINT/SIGTERM in one thread (they are blocked everywhere else), so a signal never
+// interrupts the capture path: it only sets the flags the loops check.
+class SignalWatcher {
+ public:
+  explicit SignalWatcher(const sigset_t& set) : set_(set) {
+    thread_ = std::thread([this] {
+      for (;;) {
+        int sig = 0;
+        if (sigwait(&set_, &sig) != 0) continue;
+        if (quitting_) return;
+        er::Log("rigd")->warn("signal {}: stopping", strsignal(sig));
+        std::lock_guard<std::mutex> lock(mu);
+        stop = true;
+        cv.notify_all();
+      }
+    });
+  }
+  ~SignalWatcher() {
+    quitting_ = true;
+    pthread_kill(thread_.native_handle(), SIGTERM);
+    thread_.join();
+  }
+
+  std::mutex mu;
+  std::condition_variable cv;
+  std::atomic<bool> stop{false};
+
+ private:
+  sigset_t set_;
+  std::atomic<bool> quitting_{false};
+  std::thread thread_;
+};
+
+int Run(const Args& args, const sigset_t& signals) {
+  auto log = er::Log("rigd");
+  er::RigConfig config;
+  er::Status s = er::LoadRigConfig(args.config, config);
+  if (!s.ok()) {
+    std::cerr << "rigd: " << s.message() << "\n";
+    return kExitBadConfig;
+  }
+  if (!args.host.empty()) config.uplink.host = args.host;
+  if (args.port != 0) config.uplink.port = args.port;
+  if (!args.spool.empty()) config.uplink.spool_dir = args.spool;
+  const er::UplinkOptions uplink_options = er::UplinkOptions::FromConfig(config.uplink);
+  s = uplink_options.Check();
+  if (!s.ok()) {
+    std::cerr << "rigd: " << args.config << ": " << s.message() << "\n";
+    return kExitBadConfig;
+  }
+  if (!args.scan.empty() && !config.profiles.count(args.scan)) {
+    std::string have;
+    for (const auto& [name, p] : config.profiles) have += (have.empty() ? "" : ", ") + name;
+    std::cerr << "rigd: --scan: " << args.config << " has no profile '" << args.scan
+              << "' (profiles: " << have << ")\n";
+    return kExitBadConfig;
+  }
+  if (args.check_config) {
+    std::cout << "rigd: " << args.config << ": config ok (rig '" << config.name << "', "
+              << config.profiles.size() << " profiles)\n";
+    return 0;
+  }
+
+  SignalWatcher signal_watcher(signals);
+  er::RealClock real_clock;
+  er::VirtualClock virtual_clock;
+  er::Clock& device_clock =
+      args.clock == "virtual" ? static_cast<er::Clock&>(virtual_clock) : real_clock;
+
+  er::SpoolOptions spool_options;
+  spool_options.dir = config.uplink.spool_dir;
+  std::unique_ptr<er::Spool> spool;
+  s = er::Spool::Open(spool_options, spool);
+  if (!s.ok()) {
+    std::cerr << "rigd: " << s.message() << "\n";
+    return kExitFault;
+  }
+  // The uplink runs on real time whatever the devices' clock: the host is a real peer.
+  er::Uplink uplink(*spool, uplink_options);
+  s = uplink.Start();
+  if (!s.ok()) {
+    std::cerr << "rigd: " << s.message() << "\n";
+    return kExitFault;
+  }
+
+  er::hal::RigDevices devices;
+  s = er::hal::OpenRigDevices(config, device_clock, devices);
+  if (!s.ok()) {
+    std::cerr << "rigd: " << s.message() << "\n";
+    return kExitFault;
+  }
+  log->info("rig '{}' ready; uplink to {}:{}, spool {}, {} clock", config.name,
+            config.uplink.host, config.uplink.port, config.uplink.spool_dir, args.clock);
+
+  std::atomic<bool> abort{false};
+  std::atomic<bool> scanning{false};
+  std::optional<er::ScanResult> last;
+  std::thread worker;
+  auto start_scan = [&](const std::string& profile) {
+    if (worker.joinable()) worker.join();
+    abort = false;
+    scanning = true;
+    worker = std::thread([&, profile] {
+      er::Sequencer seq(config, devices, device_clock, *spool, [&] { uplink.Notify(); }, abort);
+      er::ScanResult r = seq.Run(profile);
+      std::lock_guard<std::mutex> lock(signal_watcher.mu);
+      last = r;
+      scanning = false;
+      signal_watcher.cv.notify_all();
+    });
+  };
+  // The flag stops the sequencer between steps; Halt stops a move in progress at once (the
+  // turntable latches it until the next Enable(true), which the next scan does).
+  auto request_abort = [&] {
+    abort = true;
+    if (devices.turntable) devices.turntable->Halt();
+  };
+  const std::string button_profile =
+      config.profiles.count("default") || config.profiles.empty() ? "default"
+                                                                  : config.profiles.begin()->first;
+
+  if (!args.scan.empty()) {
+    start_scan(args.scan);
+  } else if (!devices.button) {
+    log->warn("the rig has no button: nothing to do until a signal (use --scan PROFILE)");
+  } else {
+    log->info("waiting for the button: short press scans '{}', long press aborts",
+              button_profile);
+  }
+
+  // The event loop: button presses, signals, the end of a --scan run.
+  for (;;) {
+    if (signal_watcher.stop) {
+      if (scanning) request_abort();
+      break;
+    }
+    if (!args.scan.empty() && !scanning) break;
+    if (!devices.button) {
+      std::unique_lock<std::mutex> lock(signal_watcher.mu);
+      signal_watcher.cv.wait_for(lock, std::chrono::milliseconds(200));
+      continue;
+    }
+    // On a virtual clock a wait would advance the devices' time under a running scan, so the
+    // button is polled there instead.
+    const bool poll = device_clock.IsVirtual();
+    er::hal::Press press;
+    s = devices.button->WaitPress(poll ? 0 : er::Ms(200), press);
+    if (s.ok() && press == er::hal::Press::kLong) {
+      if (scanning) {
+        log->warn("long press: aborting the scan");
+        request_abort();
+      }
+    } else if (s.ok()) {
+      if (scanning || !args.scan.empty())
+        log->info("short press ignored: a scan is running");
+      else
+        start_scan(button_profile);
+    } else if (s.code() == er::Code::kTimeout) {
+      if (poll) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    } else {
+      log->error("button: {}", s.ToString());
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
+  if (worker.joinable()) worker.join();
+
+  int rc = 0;
+  if (!args.scan.empty() && last) {
+    rc = last->ExitCode();
+    if (!signal_watcher.stop) {
+      // Never fails for an absent host: whatever is not acknowledged stays for the next start.
+      const auto deadline = std::chrono::steady_clock::now() +
+                            std::chrono::milliseconds(static_cast<long long>(args.drain_timeout_s * 1000));
+      while (!signal_watcher.stop && std::chrono::steady_clock::now() < deadline &&
+             !uplink.WaitDrained(100)) {
+      }
+    }
+    std::cout << "rigd: " << last->Summary() << "; spool pending " << spool->PendingCount()
+              << std::endl;
+  } else if (last && last->state == er::ScanState::kFault) {
+    rc = kExitFault;
+  }
+  uplink.Stop();
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Block the stop signals before any thread exists, so every thread inherits the mask and only
+  // the signal watcher receives them. A host that vanishes must not kill us with SIGPIPE.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  Args args;
+  CLI::App app{
+      "rigd: the EigenRig turntable capture firmware. Loads a rig-config, streams the spool to "
+      "the host (`etex receive`), and runs scan profiles: at once with --scan, or on a short "
+      "press of the rig's button (a long press aborts). SIGINT/SIGTERM abort a running scan and "
+      "stop."};
+  app.add_option("--config", args.config, "rig-config JSON file")->capture_default_str();
+  app.add_option("--scan", args.scan,
+                 "run this profile at once, wait up to --drain-timeout for the host to "
+                 "acknowledge everything, then exit");
+  app.add_flag("--check-config", args.check_config,
+               "validate the config (and --scan's profile) and exit: 0 ok, 2 bad");
+  app.add_option("--host", args.host, "host to stream to (overrides uplink.host)");
+  app.add_option("--port", args.port, "TCP port of the host (overrides uplink.port)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--spool", args.spool, "spool folder (overrides uplink.spool_dir)");
+  app.add_option("--clock", args.clock,
+                 "devices' clock: real, or virtual (a scan takes only the render time; the "
+                 "uplink always uses real time)")
+      ->check(CLI::IsMember({"real", "virtual"}))
+      ->capture_default_str();
+  app.add_option("--drain-timeout", args.drain_timeout_s,
+                 "seconds to wait after --scan for the spool to drain (undelivered messages "
+                 "stay in the spool for the next start)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--log-level", args.log_level,
+                 "trace|debug|info|warn|error|critical|off, or per category: "
+                 "\"info,uplink=debug,seq=debug\" (default: $ER_LOG, else info)");
+  app.footer(
+      "Exit codes: 0 done, 1 runtime fault, 2 bad config or bad argument, 3 aborted.\n"
+      "With --scan the exit code is the scan's; an absent host is not an error.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitBadConfig;
+  }
+  if (app.count("--log-level") && !er::SetLogLevels(args.log_level)) {
+    std::cerr << "rigd: --log-level: bad level '" << args.log_level << "'\n";
+    return kExitBadConfig;
+  }
+  return Run(args, signals);
+}

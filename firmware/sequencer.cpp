@@ -1,1 +1,354 @@
-// placeholder: being written
+#include "firmware/sequencer.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "common/log.h"
+#include "common/range_scan.h"
+
+namespace er {
+namespace {
+
+auto& L() {
+  static auto log = Log("seq");
+  return log;
+}
+
+Status AbortedStatus() { return {Code::kAborted, "abort requested"}; }
+
+}  // namespace
+
+const char* ScanStateName(ScanState s) {
+  switch (s) {
+    case ScanState::kIdle: return "idle";
+    case ScanState::kHoming: return "homing";
+    case ScanState::kMoving: return "moving";
+    case ScanState::kSettling: return "settling";
+    case ScanState::kCapturing: return "capturing";
+    case ScanState::kDone: return "done";
+    case ScanState::kAborted: return "aborted";
+    case ScanState::kFault: return "fault";
+  }
+  return "?";
+}
+
+Status SequencerOptions::Check() const {
+  if (max_stale_frames < 0) return {Code::kInvalidArgument, "max_stale_frames: expected >= 0"};
+  if (max_camera_restarts < 0)
+    return {Code::kInvalidArgument, "max_camera_restarts: expected >= 0"};
+  return Status::Ok();
+}
+
+int ScanResult::ExitCode() const {
+  switch (state) {
+    case ScanState::kDone: return 0;
+    case ScanState::kAborted: return 3;
+    default: return 1;
+  }
+}
+
+std::string ScanResult::Summary() const {
+  const char* status = state == ScanState::kDone      ? "complete"
+                       : state == ScanState::kAborted ? "aborted"
+                                                      : "fault";
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "session %s %s: range %d, colour %d, calibration %d frames; %d stale frames "
+                "discarded; %d camera restarts; %llu messages spooled",
+                session_id.c_str(), status, frames.range, frames.colour, frames.calibration,
+                discarded_frames, camera_restarts, static_cast<unsigned long long>(messages));
+  std::string s = buf;
+  if (!reason.empty()) s += " (" + reason + ")";
+  return s;
+}
+
+Sequencer::Sequencer(const RigConfig& config, hal::RigDevices& devices, Clock& clock,
+                     Spool& spool, std::function<void()> notify, std::atomic<bool>& abort,
+                     SequencerOptions options)
+    : config_(config),
+      dev_(devices),
+      clock_(clock),
+      spool_(spool),
+      notify_(std::move(notify)),
+      abort_(abort),
+      options_(options) {}
+
+void Sequencer::SetState(ScanState s) {
+  const ScanState old = state_.exchange(s);
+  if (old == s) return;
+  // The per-stop states repeat hundreds of times a scan: they are debug lines.
+  const bool per_stop = s == ScanState::kMoving || s == ScanState::kSettling ||
+                        s == ScanState::kCapturing;
+  L()->log(per_stop ? spdlog::level::debug : spdlog::level::info, "state: {} -> {}",
+           ScanStateName(old), ScanStateName(s));
+}
+
+ScanResult Sequencer::Run(const std::string& profile_name) {
+  ScanResult result;
+  SetState(ScanState::kIdle);
+  Status s = options_.Check();
+  auto pit = config_.profiles.find(profile_name);
+  if (s.ok() && pit == config_.profiles.end())
+    s = {Code::kInvalidArgument, "profiles." + profile_name + ": no such profile"};
+  if (s.ok() && (!dev_.turntable || !dev_.camera))
+    s = {Code::kInvalidArgument, "the rig has no turntable or no camera"};
+  if (!s.ok()) {
+    SetState(ScanState::kFault);
+    result.state = ScanState::kFault;
+    result.reason = s.ToString();
+    L()->error("scan not started: {}", result.reason);
+    return result;
+  }
+
+  SessionRecorder rec(spool_, notify_);
+  result.session_id = rec.session_id();
+  L()->info("session {}: profile '{}', {} pass(es)", rec.session_id(), profile_name,
+            pit->second.passes.size());
+  if (dev_.status_led) (void)dev_.status_led->Set(true);
+
+  s = rec.Begin(config_, profile_name, pit->second);
+  if (s.ok()) s = RunPasses(pit->second, rec, result);
+
+  ScanState final_state = s.ok()                        ? ScanState::kDone
+                          : s.code() == Code::kAborted ? ScanState::kAborted
+                                                        : ScanState::kFault;
+  SafeState(final_state != ScanState::kDone);
+  if (!s.ok()) {
+    result.reason = s.ToString();
+    if (final_state == ScanState::kAborted)
+      L()->warn("scan aborted: partial capture kept");
+    else
+      L()->error("scan fault: {}", result.reason);
+  }
+
+  // Ground truth and logs belong to a partial capture too; a spool that just failed will fail
+  // again here, and then there is nothing more to record.
+  if (rec.messages() > 0) {
+    Status as = SpoolAttachments(rec);
+    if (!as.ok()) {
+      L()->error("attachments: {}", as.ToString());
+      if (final_state == ScanState::kDone) {
+        final_state = ScanState::kFault;
+        result.reason = as.ToString();
+      }
+    }
+    const char* status = final_state == ScanState::kDone      ? "complete"
+                         : final_state == ScanState::kAborted ? "aborted"
+                                                              : "fault";
+    Status es = rec.End(status, result.reason);
+    if (!es.ok()) {
+      L()->error("session end not spooled: {}", es.ToString());
+      final_state = ScanState::kFault;
+      if (result.reason.empty()) result.reason = es.ToString();
+    }
+  }
+  if (dev_.status_led) (void)dev_.status_led->Set(false);
+  SetState(final_state);
+  result.state = final_state;
+  result.frames = rec.frames();
+  result.messages = rec.messages();
+  return result;
+}
+
+Status Sequencer::RunPasses(const ProfileConfig& profile, SessionRecorder& rec,
+                            ScanResult& result) {
+  SetState(ScanState::kHoming);
+  ER_RETURN_IF_ERROR(dev_.turntable->Enable(true).Prefixed("turntable enable"));
+  Status hs = dev_.turntable->Home();
+  if (hs.code() == Code::kUnsupported) {
+    L()->info("turntable: no homing ({}); the power-on position is 0", hs.message());
+  } else if (!hs.ok()) {
+    return hs.Prefixed("turntable home");
+  }
+  if (Aborted()) return AbortedStatus();
+
+  for (const PassConfig& pass : profile.passes) {
+    Pass kind = Pass::kColour;
+    if (!ParsePass(pass.pass, kind))
+      return {Code::kInvalidArgument, "pass '" + pass.pass + "': unknown kind"};
+    if (kind == Pass::kRange) {
+      ER_RETURN_IF_ERROR(RangePass(pass, rec));
+      continue;
+    }
+    // One run of the stops per light, in the configured order (lighting is linear: the host
+    // sums them for any combination).
+    const std::vector<int> lights = pass.lights.empty() ? std::vector<int>{-1} : pass.lights;
+    for (int light : lights) ER_RETURN_IF_ERROR(CameraPass(pass, kind, light, rec, result));
+  }
+  return Status::Ok();
+}
+
+Status Sequencer::MoveAndSettle(double angle_deg, Nanos& settled_ns) {
+  if (Aborted()) return AbortedStatus();
+  SetState(ScanState::kMoving);
+  Status s = dev_.turntable->MoveTo(angle_deg);
+  if (Aborted()) return AbortedStatus();
+  ER_RETURN_IF_ERROR(s.Prefixed("turntable move"));
+  SetState(ScanState::kSettling);
+  s = dev_.turntable->WaitSettled(settled_ns);
+  if (Aborted()) return AbortedStatus();
+  return s.Prefixed("turntable settle");
+}
+
+Status Sequencer::SetLights(int on_id, Nanos& switched_ns) {
+  switched_ns = 0;
+  for (auto& [id, light] : dev_.lights) {
+    Nanos t = 0;
+    ER_RETURN_IF_ERROR(light->Set(id == on_id, t).Prefixed("light " + std::to_string(id)));
+    switched_ns = std::max(switched_ns, t);
+  }
+  if (on_id >= 0 && !dev_.lights.count(on_id))
+    return {Code::kInvalidArgument, "light " + std::to_string(on_id) + ": not configured"};
+  return Status::Ok();
+}
+
+Status Sequencer::RangePass(const PassConfig& pass, SessionRecorder& rec) {
+  if (!dev_.range_scanner)
+    return {Code::kUnsupported, "the profile has a range pass but the rig has no range scanner"};
+  Nanos switched = 0;
+  ER_RETURN_IF_ERROR(SetLights(-1, switched));
+  L()->info("range pass: {} stops, {} deg apart", pass.count, pass.step_deg);
+  for (int i = 0; i < pass.count; ++i) {
+    const double angle = pass.start_deg + i * pass.step_deg;
+    Nanos settled = 0;
+    ER_RETURN_IF_ERROR(MoveAndSettle(angle, settled));
+    SetState(ScanState::kCapturing);
+    hal::RangeCapture cap;
+    ER_RETURN_IF_ERROR(dev_.range_scanner->Scan(cap).Prefixed("range scan"));
+    FrameTag tag;
+    tag.pass = Pass::kRange;
+    tag.light_id = -1;
+    tag.laser_on = true;
+    tag.step_index = i;
+    tag.commanded_angle_deg = angle;
+    tag.measured_angle_deg = dev_.turntable->MeasuredAngle();
+    tag.capture_ns = cap.capture_ns;
+    tag.settled_ns = settled;
+    tag.exposure_us = cap.exposure_us;
+    tag.device = dev_.range_scanner->Name();
+    tag.pixel_format = "PLY";
+    tag.width = cap.scan.cols;
+    tag.height = cap.scan.rows;
+    const std::vector<std::uint8_t> ply = RangeScanPlyBytes(cap.scan);
+    ER_RETURN_IF_ERROR(rec.AddFrame(tag, ply));
+    if (on_frame_) on_frame_(tag);
+  }
+  return Status::Ok();
+}
+
+Status Sequencer::CaptureFresh(Nanos settled_ns, Nanos switched_ns, hal::CameraFrame& frame,
+                               ScanResult& result) {
+  const Nanos timeout = Ms(config_.camera.timeout_ms);
+  int stale = 0;
+  int restarts = 0;
+  for (;;) {
+    if (Aborted()) return AbortedStatus();
+    Status s = dev_.camera->Capture(frame, timeout);
+    if (s.code() == Code::kTimeout) {
+      if (++restarts > options_.max_camera_restarts)
+        return {Code::kFault, "camera: no frame after " +
+                                  std::to_string(options_.max_camera_restarts) +
+                                  " restarts: " + s.message()};
+      ++result.camera_restarts;
+      L()->warn("camera: {}; restarting the stream", s.message());
+      (void)dev_.camera->Stop();
+      ER_RETURN_IF_ERROR(dev_.camera->Start().Prefixed("camera restart"));
+      continue;
+    }
+    ER_RETURN_IF_ERROR(s.Prefixed("camera"));
+    if (frame.exposure_start_ns < settled_ns || frame.exposure_start_ns < switched_ns) {
+      ++result.discarded_frames;
+      L()->debug("discarded frame {}: exposure began {:.1f} ms before the table settled / "
+                 "the light switched",
+                 frame.sequence,
+                 ToMs(std::max(settled_ns, switched_ns) - frame.exposure_start_ns));
+      if (++stale > options_.max_stale_frames)
+        return {Code::kFault, "camera: " + std::to_string(stale) +
+                                  " frames in a row exposed before the table settled"};
+      continue;
+    }
+    return Status::Ok();
+  }
+}
+
+Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id,
+                             SessionRecorder& rec, ScanResult& result) {
+  Nanos switched = 0;
+  ER_RETURN_IF_ERROR(SetLights(light_id, switched));
+  const CameraConfig& cc = config_.camera;
+  hal::CameraSettings settings;
+  settings.width = cc.width;
+  settings.height = cc.height;
+  settings.pixel_format = cc.pixel_format;
+  settings.exposure_us = cc.exposure_us;
+  settings.gain = cc.gain;
+  for (std::size_t i = 0; i < 3 && i < cc.white_balance.size(); ++i)
+    settings.white_balance[i] = cc.white_balance[i];
+  ER_RETURN_IF_ERROR(dev_.camera->Configure(settings).Prefixed("camera configure"));
+  ER_RETURN_IF_ERROR(dev_.camera->Start().Prefixed("camera start"));
+  L()->info("{} pass, light {}: {} stops, {} deg apart", PassName(kind), light_id, pass.count,
+            pass.step_deg);
+
+  Status s;
+  for (int i = 0; i < pass.count && s.ok(); ++i) {
+    const double angle = pass.start_deg + i * pass.step_deg;
+    Nanos settled = 0;
+    s = MoveAndSettle(angle, settled);
+    if (!s.ok()) break;
+    SetState(ScanState::kCapturing);
+    hal::CameraFrame frame;
+    s = CaptureFresh(settled, switched, frame, result);
+    if (!s.ok()) break;
+    const std::size_t expected =
+        static_cast<std::size_t>(frame.width) * static_cast<std::size_t>(frame.height) * 3;
+    if (frame.pixel_format == "RGB24" && frame.data.size() != expected) {
+      s = {Code::kFault, "camera: " + std::to_string(frame.data.size()) + " bytes for a " +
+                             std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                             " RGB24 frame"};
+      break;
+    }
+    FrameTag tag;
+    tag.pass = kind;
+    tag.light_id = light_id;
+    tag.laser_on = false;
+    tag.step_index = i;
+    tag.commanded_angle_deg = angle;
+    tag.measured_angle_deg = dev_.turntable->MeasuredAngle();
+    tag.capture_ns = frame.exposure_start_ns;
+    tag.settled_ns = settled;
+    tag.exposure_us = frame.exposure_us;
+    tag.gain = frame.gain;
+    tag.white_balance = frame.white_balance;
+    tag.device = dev_.camera->Name();
+    tag.pixel_format = frame.pixel_format;
+    tag.width = frame.width;
+    tag.height = frame.height;
+    s = rec.AddFrame(tag, frame.data);
+    if (s.ok() && on_frame_) on_frame_(tag);
+  }
+  Status stop = dev_.camera->Stop();
+  if (!stop.ok()) L()->warn("camera stop: {}", stop.ToString());
+  return s;
+}
+
+void Sequencer::SafeState(bool halt) {
+  if (halt) dev_.turntable->Halt();
+  Status s = dev_.turntable->Enable(false);
+  if (!s.ok()) L()->error("turntable disable: {}", s.ToString());
+  Nanos t = 0;
+  for (auto& [id, light] : dev_.lights) {
+    s = light->Set(false, t);
+    if (!s.ok()) L()->error("light {} off: {}", id, s.ToString());
+  }
+}
+
+Status Sequencer::SpoolAttachments(SessionRecorder& rec) {
+  for (hal::Device* d : dev_.AttachmentSources()) {
+    if (!d) continue;
+    for (const hal::Attachment& a : d->Attachments())
+      ER_RETURN_IF_ERROR(rec.AddAttachment(a.name, a.bytes).Prefixed(d->Name()));
+  }
+  return Status::Ok();
+}
+
+}  // namespace er

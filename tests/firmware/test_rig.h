@@ -1,0 +1,69 @@
+#pragma once
+// A small simulated rig for the sequencer tests: rig-config/sim.json with a 160x120 camera, a
+// 40x30 range grid, one ray per pixel and a few short profiles, on a VirtualClock.
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "common/clock.h"
+#include "common/rig_config.h"
+#include "firmware/spool.h"
+#include "hal/rig_devices.h"
+#include "hal/sim/sim_world.h"
+#include "test_util.h"
+
+namespace er::test {
+
+inline nlohmann::json SmallSimConfigJson(const std::string& spool_dir) {
+  nlohmann::json j;
+  std::ifstream in(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json");
+  in >> j;
+  j["camera"]["width"] = 160;
+  j["camera"]["height"] = 120;
+  j["calibration"]["camera"]["intrinsics"] = {
+      {"width", 160}, {"height", 120}, {"fx", 225.0}, {"fy", 225.0}, {"cx", 80.0}, {"cy", 60.0}};
+  j["range_scanner"]["rows"] = 30;
+  j["range_scanner"]["cols"] = 40;
+  j["calibration"]["scanner"]["intrinsics"] = {
+      {"width", 40}, {"height", 30}, {"fx", 52.5}, {"fy", 52.5}, {"cx", 20.0}, {"cy", 15.0}};
+  j["sim"]["supersample"] = 1;
+  j["uplink"]["spool_dir"] = spool_dir;
+  j["profiles"] = {
+      {"default",
+       {{"passes",
+         {{{"pass", "range"}, {"count", 3}, {"step_deg", 120.0}},
+          {{"pass", "colour"}, {"count", 6}, {"step_deg", 60.0}, {"lights", {0}}}}}}},
+      {"two-lights",
+       {{"passes",
+         {{{"pass", "colour"}, {"count", 2}, {"step_deg", 30.0}, {"start_deg", 15.0},
+           {"lights", {1, 0}}}}}}},
+      {"long",
+       {{"passes", {{{"pass", "colour"}, {"count", 40}, {"step_deg", 9.0}, {"lights", {0}}}}}}}};
+  return j;
+}
+
+struct SimRig {
+  TempDir tmp;
+  RigConfig config;
+  VirtualClock clock;
+  std::shared_ptr<hal::sim::SimWorld> world;
+  hal::RigDevices devices;
+  std::unique_ptr<Spool> spool;
+
+  // Fails the calling test (ASSERT) when the sim cannot be built.
+  void Open(const nlohmann::json& j) {
+    Status s = ParseRigConfig(j, config, "test-rig");
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    s = hal::sim::SimWorld::Create(config, clock, world);
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    s = hal::OpenRigDevices(world, devices);
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    spool = OpenSpool(config.uplink.spool_dir);
+    ASSERT_TRUE(spool);
+  }
+  void Open() { Open(SmallSimConfigJson(tmp.path() + "/spool")); }
+};
+
+}  // namespace er::test
