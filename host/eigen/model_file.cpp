@@ -1,0 +1,303 @@
+#include "host/eigen/model_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <zstd.h>
+
+#include "common/atomic_file.h"
+#include "common/crc32c.h"
+#include "host/eigen/byte_io.h"
+
+namespace er {
+namespace {
+
+// Bytes of one cell record before V and G.
+constexpr std::uint64_t kCellFixedBytes = 6 * 4;
+
+int StorageBits(ModelStorage s) { return s == ModelStorage::kQ16 ? 16 : 8; }
+
+// Per-column quantisation: offset = column min, step = range / (2^bits - 1), codes rounded in
+// double so each value is within half a step (plus float rounding) of the original.
+template <typename Code>
+void PutQuantised(ByteWriter& w, const Eigen::MatrixXf& A) {
+  const double levels = static_cast<double>(std::numeric_limits<Code>::max());
+  std::vector<float> step(static_cast<std::size_t>(A.cols()));
+  for (Eigen::Index j = 0; j < A.cols(); ++j) {
+    const float lo = A.col(j).minCoeff(), hi = A.col(j).maxCoeff();
+    step[j] = static_cast<float>((static_cast<double>(hi) - lo) / levels);
+    w.Put<float>(lo);
+    w.Put<float>(step[j]);
+  }
+  std::vector<Code> codes(static_cast<std::size_t>(A.rows()));
+  for (Eigen::Index j = 0; j < A.cols(); ++j) {
+    const double lo = A.col(j).minCoeff(), s = step[j];
+    for (Eigen::Index i = 0; i < A.rows(); ++i) {
+      const double c = s > 0 ? std::round((A(i, j) - lo) / s) : 0.0;
+      codes[i] = static_cast<Code>(std::clamp(c, 0.0, levels));
+    }
+    w.PutArray<Code>(codes);
+  }
+}
+
+template <typename Code>
+void GetQuantised(ByteReader& r, Eigen::MatrixXf& A, const char* what) {
+  std::vector<float> params(2 * static_cast<std::size_t>(A.cols()));
+  r.GetArray(params.data(), params.size(), what);
+  std::vector<Code> codes(static_cast<std::size_t>(A.rows()));
+  for (Eigen::Index j = 0; j < A.cols(); ++j) {
+    r.GetArray(codes.data(), codes.size(), what);
+    const double lo = params[2 * j], s = params[2 * j + 1];
+    for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, j) = static_cast<float>(lo + s * codes[i]);
+  }
+}
+
+std::uint64_t ArrayBytes(ModelStorage s, std::uint64_t rows, std::uint64_t k) {
+  if (s == ModelStorage::kF32) return 4 * rows * k;
+  return 8 * k + rows * k * (StorageBits(s) / 8);
+}
+
+void CheckCell(const ModelCell& c, std::uint32_t pose_count) {
+  const std::string id = "cell " + std::to_string(c.cell_id) + ": ";
+  const auto& b = c.basis;
+  if (b.rows() < 1 || b.dims() < 1) throw Error(id + "empty V or G");
+  if (b.V.cols() != b.G.cols()) throw Error(id + "V and G have different k");
+  if (b.k() > b.dims() || b.k() > b.rows()) throw Error(id + "k exceeds min(M, D)");
+  if (static_cast<int>(c.poses.size()) != b.rows()) throw Error(id + "poses do not match G's rows");
+  if (b.mean.size() != 1 && static_cast<int>(b.mean.size()) != b.dims())
+    throw Error(id + "mean must have 1 or D values");
+  for (auto p : c.poses)
+    if (p >= pose_count) throw Error(id + "pose " + std::to_string(p) + " >= pose_count");
+}
+
+void PutCell(ByteWriter& w, const ModelCell& c, ModelStorage s) {
+  const auto& b = c.basis;
+  w.Put<std::uint32_t>(c.cell_id);
+  w.Put<std::uint32_t>(static_cast<std::uint32_t>(b.rows()));
+  w.Put<std::uint32_t>(static_cast<std::uint32_t>(b.dims()));
+  w.Put<std::uint32_t>(static_cast<std::uint32_t>(b.k()));
+  w.Put<std::uint32_t>(static_cast<std::uint32_t>(b.mean.size()));
+  w.Put<std::uint32_t>(static_cast<std::uint32_t>(c.extra.size()));
+  w.PutArray<std::uint32_t>(c.poses);
+  w.PutArray<std::int32_t>(c.extra);
+  w.PutArray<float>(b.mean);
+  for (const Eigen::MatrixXf* A : {&b.V, &b.G}) {
+    if (s == ModelStorage::kF32)
+      w.PutArray<float>(std::span<const float>(A->data(), static_cast<std::size_t>(A->size())));
+    else if (s == ModelStorage::kQ16)
+      PutQuantised<std::uint16_t>(w, *A);
+    else
+      PutQuantised<std::uint8_t>(w, *A);
+  }
+}
+
+ModelCell GetCell(ByteReader& r, ModelStorage s, std::uint32_t pose_count, const std::string& name) {
+  ModelCell c;
+  c.cell_id = r.Get<std::uint32_t>("cell id");
+  const std::uint64_t M = r.Get<std::uint32_t>("M"), D = r.Get<std::uint32_t>("D"),
+                      k = r.Get<std::uint32_t>("k"), nmean = r.Get<std::uint32_t>("mean count"),
+                      nextra = r.Get<std::uint32_t>("extra count");
+  const std::string id = name + ": cell " + std::to_string(c.cell_id) + ": ";
+  if (M < 1 || D < 1) throw Error(id + "M = " + std::to_string(M) + ", D = " + std::to_string(D) + ": both must be >= 1", Code::kDataLoss);
+  if (k > D) throw Error(id + "inconsistent sizes: k = " + std::to_string(k) + " > D = " + std::to_string(D), Code::kDataLoss);
+  if (k > M) throw Error(id + "inconsistent sizes: k = " + std::to_string(k) + " > M = " + std::to_string(M), Code::kDataLoss);
+  if (nmean != 1 && nmean != D) throw Error(id + "inconsistent sizes: mean count " + std::to_string(nmean) + " is neither 1 nor D = " + std::to_string(D), Code::kDataLoss);
+  // Every size is below 2^32, so these products cannot overflow 64 bits.
+  const std::uint64_t need = 4 * (M + nextra + nmean) + ArrayBytes(s, D, k) + ArrayBytes(s, M, k);
+  if (need > r.remaining())
+    throw Error(id + "inconsistent sizes: M = " + std::to_string(M) + ", D = " + std::to_string(D) +
+                    ", k = " + std::to_string(k) + " need " + std::to_string(need) + " bytes, only " +
+                    std::to_string(r.remaining()) + " left",
+                Code::kDataLoss);
+  c.poses.resize(M);
+  r.GetArray(c.poses.data(), M, "poses");
+  for (auto p : c.poses)
+    if (p >= pose_count)
+      throw Error(id + "pose index " + std::to_string(p) + " >= pose_count " + std::to_string(pose_count), Code::kDataLoss);
+  c.extra.resize(nextra);
+  r.GetArray(c.extra.data(), nextra, "extra");
+  c.basis.mean.resize(nmean);
+  r.GetArray(c.basis.mean.data(), nmean, "mean");
+  c.basis.V.resize(static_cast<Eigen::Index>(D), static_cast<Eigen::Index>(k));
+  c.basis.G.resize(static_cast<Eigen::Index>(M), static_cast<Eigen::Index>(k));
+  for (Eigen::MatrixXf* A : {&c.basis.V, &c.basis.G}) {
+    if (s == ModelStorage::kF32)
+      r.GetArray(A->data(), static_cast<std::uint64_t>(A->size()), "float array");
+    else if (s == ModelStorage::kQ16)
+      GetQuantised<std::uint16_t>(r, *A, "q16 array");
+    else
+      GetQuantised<std::uint8_t>(r, *A, "q8 array");
+  }
+  return c;
+}
+
+[[noreturn]] void Fail(const std::string& name, const std::string& what) {
+  throw Error(name + ": " + what, Code::kDataLoss);
+}
+
+template <typename T>
+T At(std::span<const std::uint8_t> b, std::size_t off) {
+  T v;
+  std::memcpy(&v, b.data() + off, sizeof(T));
+  return v;
+}
+
+}  // namespace
+
+ModelEncoding ParseModelEncoding(const std::string& name) {
+  if (name == "f32") return {ModelStorage::kF32, false};
+  if (name == "f32z") return {ModelStorage::kF32, true};
+  if (name == "q16") return {ModelStorage::kQ16, true};
+  if (name == "q8") return {ModelStorage::kQ8, true};
+  throw Error("quantisation '" + name + "': expected f32, f32z, q16 or q8");
+}
+
+std::string ModelEncodingName(const ModelEncoding& e) {
+  switch (e.storage) {
+    case ModelStorage::kF32: return e.zstd ? "f32z" : "f32";
+    case ModelStorage::kQ16: return e.zstd ? "q16" : "q16-raw";
+    case ModelStorage::kQ8: return e.zstd ? "q8" : "q8-raw";
+  }
+  return "?";
+}
+
+Status ModelWriteOptions::Check() const {
+  if (zstd_level < 1 || zstd_level > ZSTD_maxCLevel())
+    return {Code::kInvalidArgument, "zstd_level " + std::to_string(zstd_level) + ": expected 1.." +
+                                        std::to_string(ZSTD_maxCLevel())};
+  return Status::Ok();
+}
+
+std::vector<std::uint8_t> EncodeModel(const Model& model, const ModelWriteOptions& options) {
+  ThrowIfError(options.Check());
+  if (!model.meta.is_object()) throw Error("model meta must be a JSON object");
+  const ModelStorage s = options.encoding.storage;
+  std::vector<std::uint8_t> body;
+  ByteWriter bw(body);
+  for (const ModelCell& c : model.cells) {
+    CheckCell(c, model.pose_count);
+    PutCell(bw, c, s);
+  }
+  const std::uint64_t raw_len = body.size();
+  if (options.encoding.zstd) {
+    std::vector<std::uint8_t> z(ZSTD_compressBound(body.size()));
+    const std::size_t n = ZSTD_compress(z.data(), z.size(), body.data(), body.size(), options.zstd_level);
+    if (ZSTD_isError(n)) throw Error(std::string("zstd compression failed: ") + ZSTD_getErrorName(n), Code::kIo);
+    z.resize(n);
+    body.swap(z);
+  }
+  const std::string meta = model.meta.dump();
+
+  std::vector<std::uint8_t> out;
+  out.reserve(kModelHeaderSize + meta.size() + body.size());
+  ByteWriter w(out);
+  w.PutArray<char>(std::span<const char>(kModelMagic, 8));
+  w.Put<std::uint16_t>(kModelVersion);
+  w.Put<std::uint16_t>(options.encoding.zstd ? kModelFlagZstd : 0);
+  w.Put<std::uint32_t>(kModelHeaderSize);
+  w.Put<std::uint8_t>(static_cast<std::uint8_t>(s));
+  for (int i = 0; i < 3; ++i) w.Put<std::uint8_t>(0);
+  w.Put<std::uint32_t>(static_cast<std::uint32_t>(model.cells.size()));
+  w.Put<std::uint32_t>(model.pose_count);
+  w.Put<std::uint32_t>(static_cast<std::uint32_t>(meta.size()));
+  w.Put<std::uint64_t>(body.size());
+  w.Put<std::uint64_t>(raw_len);
+  w.Put<std::uint64_t>(kModelHeaderSize + meta.size() + body.size());
+  const std::size_t crc_at = out.size();
+  w.Put<std::uint32_t>(0);
+  w.Put<std::uint32_t>(0);
+  w.PutArray<char>(meta);
+  w.PutArray<std::uint8_t>(body);
+  const std::uint32_t crc = Crc32c(0, out.data() + kModelHeaderSize, out.size() - kModelHeaderSize);
+  std::memcpy(out.data() + crc_at, &crc, 4);
+  const std::uint32_t hcrc = Crc32c(0, out.data(), 60);
+  std::memcpy(out.data() + 60, &hcrc, 4);
+  return out;
+}
+
+void WriteModel(const std::string& path, const Model& model, const ModelWriteOptions& options) {
+  const std::vector<std::uint8_t> bytes = EncodeModel(model, options);
+  const Status st = WriteFileAtomic(path, bytes);
+  if (!st.ok()) throw Error(st);
+}
+
+Model DecodeModel(std::span<const std::uint8_t> b, const std::string& name,
+                  const ModelReadOptions& options) {
+  if (b.size() < 8) Fail(name, "truncated header: " + std::to_string(b.size()) + " bytes, a model header is 64");
+  if (std::memcmp(b.data(), kModelMagic, 8) != 0) Fail(name, "bad magic: not an ETEXMDL1 model file");
+  if (b.size() < 10) Fail(name, "truncated header: " + std::to_string(b.size()) + " bytes, a model header is 64");
+  const auto version = At<std::uint16_t>(b, 8);
+  if (version != kModelVersion)
+    Fail(name, "unknown version " + std::to_string(version) + " (this reader knows " + std::to_string(kModelVersion) + ")");
+  if (b.size() < kModelHeaderSize)
+    Fail(name, "truncated header: " + std::to_string(b.size()) + " bytes, a model header is 64");
+  if (At<std::uint32_t>(b, 60) != Crc32c(0, b.data(), 60)) Fail(name, "header CRC mismatch");
+  const auto flags = At<std::uint16_t>(b, 10);
+  const auto header_len = At<std::uint32_t>(b, 12);
+  const auto storage = At<std::uint8_t>(b, 16);
+  const auto cell_count = At<std::uint32_t>(b, 20);
+  const auto pose_count = At<std::uint32_t>(b, 24);
+  const std::uint64_t meta_len = At<std::uint32_t>(b, 28);
+  const auto body_len = At<std::uint64_t>(b, 32);
+  const auto raw_len = At<std::uint64_t>(b, 40);
+  const auto file_len = At<std::uint64_t>(b, 48);
+  const auto crc = At<std::uint32_t>(b, 56);
+  if (header_len != kModelHeaderSize) Fail(name, "header length " + std::to_string(header_len) + ", expected 64");
+  if ((flags & ~kModelFlagZstd) != 0) Fail(name, "unknown flags 0x" + std::to_string(flags));
+  if (storage > static_cast<std::uint8_t>(ModelStorage::kQ8)) Fail(name, "unknown storage mode " + std::to_string(storage));
+  if (body_len > file_len || file_len - body_len != kModelHeaderSize + meta_len)
+    Fail(name, "inconsistent sizes: file_len " + std::to_string(file_len) + " != 64 + meta " +
+                   std::to_string(meta_len) + " + body " + std::to_string(body_len));
+  if (b.size() < file_len)
+    Fail(name, "truncated body: " + std::to_string(b.size()) + " bytes, header says " + std::to_string(file_len));
+  if (b.size() > file_len)
+    Fail(name, "trailing bytes: " + std::to_string(b.size()) + " bytes, header says " + std::to_string(file_len));
+  if (crc != Crc32c(0, b.data() + kModelHeaderSize, file_len - kModelHeaderSize))
+    Fail(name, "CRC mismatch: the meta or body is corrupt");
+
+  Model model;
+  model.pose_count = pose_count;
+  model.encoding = {static_cast<ModelStorage>(storage), (flags & kModelFlagZstd) != 0};
+  const auto* meta_p = reinterpret_cast<const char*>(b.data() + kModelHeaderSize);
+  model.meta = nlohmann::json::parse(meta_p, meta_p + meta_len, nullptr, false);
+  if (model.meta.is_discarded() || !model.meta.is_object()) Fail(name, "meta is not a JSON object");
+
+  std::span<const std::uint8_t> body = b.subspan(kModelHeaderSize + meta_len, body_len);
+  std::vector<std::uint8_t> raw;
+  if (model.encoding.zstd) {
+    if (raw_len > options.max_raw_body_bytes)
+      Fail(name, "inconsistent sizes: raw body of " + std::to_string(raw_len) + " bytes exceeds the limit");
+    const unsigned long long claimed = ZSTD_getFrameContentSize(body.data(), body.size());
+    if (claimed == ZSTD_CONTENTSIZE_ERROR || claimed == ZSTD_CONTENTSIZE_UNKNOWN)
+      Fail(name, "zstd failure: body is not a zstd frame with a known size");
+    if (claimed != raw_len)
+      Fail(name, "inconsistent sizes: zstd frame holds " + std::to_string(claimed) + " bytes, header says " + std::to_string(raw_len));
+    raw.resize(raw_len);
+    const std::size_t n = ZSTD_decompress(raw.data(), raw.size(), body.data(), body.size());
+    if (ZSTD_isError(n)) Fail(name, std::string("zstd failure: ") + ZSTD_getErrorName(n));
+    if (n != raw_len) Fail(name, "zstd failure: decompressed " + std::to_string(n) + " bytes, expected " + std::to_string(raw_len));
+    body = raw;
+  } else if (raw_len != body_len) {
+    Fail(name, "inconsistent sizes: uncompressed body of " + std::to_string(body_len) + " bytes but raw_body_len " + std::to_string(raw_len));
+  }
+
+  if (cell_count > body.size() / kCellFixedBytes)
+    Fail(name, "inconsistent sizes: " + std::to_string(cell_count) + " cells cannot fit in " + std::to_string(body.size()) + " body bytes");
+  ByteReader r(body, name);
+  model.cells.reserve(cell_count);
+  for (std::uint32_t i = 0; i < cell_count; ++i)
+    model.cells.push_back(GetCell(r, model.encoding.storage, pose_count, name));
+  if (r.remaining() != 0) Fail(name, "inconsistent sizes: " + std::to_string(r.remaining()) + " bytes after the last cell");
+  return model;
+}
+
+Model ReadModel(const std::string& path, const ModelReadOptions& options) {
+  std::string bytes;
+  const Status st = ReadFile(path, bytes);
+  if (!st.ok()) throw Error(st);
+  return DecodeModel(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()),
+                     path, options);
+}
+
+}  // namespace er

@@ -1,0 +1,95 @@
+#pragma once
+// The compressed-model file (".etex"): every cell's eigenspace plus the metadata later stages
+// need. Layout (all integers little-endian; docs/model-format.md is the same text, longer):
+//
+//   header, 64 bytes
+//     0  magic "ETEXMDL1" (8 bytes)      8  u16 version (1)      10 u16 flags (bit 0: body zstd)
+//     12 u32 header_len (64)             16 u8 storage (0 f32, 1 q16, 2 q8)   17 u8[3] reserved 0
+//     20 u32 cell_count                  24 u32 pose_count (poses of the capture, not per cell)
+//     28 u32 meta_len                    32 u64 body_len (bytes stored after the meta)
+//     40 u64 raw_body_len (body bytes after zstd decompression; = body_len when not compressed)
+//     48 u64 file_len (= header_len + meta_len + body_len)
+//     56 u32 crc32c of bytes [header_len, file_len)    60 u32 crc32c of header bytes [0, 60)
+//   meta: meta_len bytes of UTF-8 JSON (an object; the model's generic metadata)
+//   body: cell_count cell records back to back (zstd-compressed as one frame when flags bit 0):
+//     u32 cell_id, u32 M, u32 D, u32 k, u32 mean_count (1 or D), u32 extra_count,
+//     u32 poses[M] (< pose_count), i32 extra[extra_count], f32 mean[mean_count],
+//     V (D x k) then G (M x k), each stored column by column:
+//       f32:      the float32 values
+//       q16 / q8: k pairs (f32 offset, f32 step), then the codes (u16 / u8, D*k or M*k);
+//                 value = offset + step * code, a per-vector (per column) quantisation.
+// A reader checks every count against the bytes that are left before it allocates anything.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/status.h"
+#include "host/eigen/cell_eigen.h"
+
+namespace er {
+
+constexpr char kModelMagic[8] = {'E', 'T', 'E', 'X', 'M', 'D', 'L', '1'};
+constexpr std::uint16_t kModelVersion = 1;
+constexpr std::size_t kModelHeaderSize = 64;
+constexpr std::uint16_t kModelFlagZstd = 1;
+
+// How V and G are stored; the CLI's --quant.
+enum class ModelStorage : std::uint8_t {
+  kF32 = 0,  // float32, as the paper
+  kQ16 = 1,  // 16-bit codes with a per-vector offset and step
+  kQ8 = 2,   // 8-bit codes with a per-vector offset and step
+};
+
+// A --quant value: the storage plus whether the body is zstd-compressed.
+struct ModelEncoding {
+  ModelStorage storage = ModelStorage::kQ16;
+  bool zstd = true;
+};
+// "f32" | "f32z" | "q16" | "q8" (the quantised modes always use zstd); throws er::Error otherwise.
+ModelEncoding ParseModelEncoding(const std::string& name);
+std::string ModelEncodingName(const ModelEncoding& e);
+
+struct ModelCell {
+  std::uint32_t cell_id = 0;
+  std::vector<std::uint32_t> poses;  // M pose indices: row m of G is pose poses[m]
+  CellBasis basis;                   // mean, V, G
+  std::vector<std::int32_t> extra;   // optional per-cell integers for later stages (layout ids)
+};
+
+struct Model {
+  nlohmann::json meta = nlohmann::json::object();  // cell layout, pose angles, light id, ...
+  std::uint32_t pose_count = 0;
+  std::vector<ModelCell> cells;
+  ModelEncoding encoding;  // filled in by the reader: how the file was stored
+};
+
+struct ModelWriteOptions {
+  // Storage of V and G, and whether the body goes through zstd.
+  ModelEncoding encoding;
+  // zstd level (1..22). bench_eigen's sweep on 300 synthetic cells: level 9 is within 0.3 % of
+  // level 19's size (q8: +0.02 %) at a tenth of the time; higher levels buy nothing more.
+  int zstd_level = 9;
+
+  Status Check() const;
+};
+
+struct ModelReadOptions {
+  // Refuses a body that claims to decompress to more than this (a hostile raw_body_len).
+  std::uint64_t max_raw_body_bytes = 16ull << 30;
+};
+
+// The whole file in memory. Throws er::Error on a model that cannot be written (k > D, poses out
+// of range, mean of the wrong length) or on bad options.
+std::vector<std::uint8_t> EncodeModel(const Model& model, const ModelWriteOptions& options);
+// Atomically (temp file, fsync, rename).
+void WriteModel(const std::string& path, const Model& model, const ModelWriteOptions& options);
+
+// Parses and checks; every problem is an er::Error (code kDataLoss) starting with `name: `.
+Model DecodeModel(std::span<const std::uint8_t> bytes, const std::string& name,
+                  const ModelReadOptions& options = {});
+Model ReadModel(const std::string& path, const ModelReadOptions& options = {});
+
+}  // namespace er
