@@ -33,7 +33,7 @@ target_include_directories(er_asio SYSTEM INTERFACE ${ASIO_INCLUDE_DIR})
 target_compile_definitions(er_asio INTERFACE ASIO_STANDALONE ASIO_NO_DEPRECATED)
 target_link_libraries(er_asio INTERFACE Threads::Threads)
 
-if(ER_WITH_SIM_RENDERER)
+if(ER_WITH_SIM_RENDERER OR NOT ER_BOARD_ONLY)
   find_package(embree 3 REQUIRED)
 endif()
 if(NOT ER_BOARD_ONLY)

@@ -13,3 +13,9 @@ if(NOT ER_BOARD_ONLY)
   add_library(er_dataset ${ER_DATASET_SRC})
   target_link_libraries(er_dataset PUBLIC er_common PRIVATE opencv_core opencv_imgcodecs opencv_imgproc)
 endif()
+
+# er_raycast: ray casting against a mesh (Embree 3), for the simulated devices and host stages.
+if(TARGET embree)
+  add_library(er_raycast raycast/ray_caster.cpp)
+  target_link_libraries(er_raycast PUBLIC er_common PRIVATE embree)
+endif()

@@ -13,7 +13,7 @@ if(ER_WITH_SIM_RENDERER)
   # The renderer and its object loaders come together: Embree, tinyobjloader, libpng.
   find_package(tinyobjloader REQUIRED)
   find_package(PNG REQUIRED)
-  target_link_libraries(er_hal_sim PRIVATE embree tinyobjloader::tinyobjloader PNG::PNG Threads::Threads)
+  target_link_libraries(er_hal_sim PRIVATE er_raycast tinyobjloader::tinyobjloader PNG::PNG Threads::Threads)
   target_compile_definitions(er_hal_sim PRIVATE ER_HAVE_EMBREE=1)
 endif()
 

@@ -1,10 +1,15 @@
 #include "hal/rig_devices.h"
 
+#include <algorithm>
 #include <functional>
 
 #include "hal/drivers/gpio_button.h"
 #include "hal/drivers/gpio_light.h"
 #include "hal/drivers/stepper_turntable.h"
+#include "hal/gpiod/gpiod_line.h"
+#include "hal/grbl/grbl_turntable.h"
+#include "hal/serial/libserial_port.h"
+#include "hal/sim/grbl_sim.h"
 #include "hal/sim/sim_camera.h"
 #include "hal/sim/sim_range_scanner.h"
 #include "hal/sim/sim_world.h"
@@ -72,6 +77,13 @@ const std::map<std::string, LineBackend>& LineBackends() {
           ER_RETURN_IF_ERROR(c.Sim(w));
           return w->OpenInput(key, out);
         }}},
+      {"gpiod",
+       {[](Context& c, const std::string& key, std::unique_ptr<DigitalOutput>& out) {
+          return OpenGpiodOutput(key, c.config.lines.at(key), out).Prefixed("$.lines." + key);
+        },
+        [](Context& c, const std::string& key, std::unique_ptr<DigitalInput>& out) {
+          return OpenGpiodInput(key, c.config.lines.at(key), out).Prefixed("$.lines." + key);
+        }}},
   };
   return table;
 }
@@ -123,8 +135,42 @@ Status MakeStepper(Context& c, std::unique_ptr<Turntable>& out) {
   return Status::Ok();
 }
 
+// A GRBL board on turntable.port. A port "sim:grbl[?options]" starts the GRBL simulator on a
+// pseudo-terminal (hal/sim/grbl_sim.h lists the options) and opens its slave end the same way,
+// so the simulated board is reached through the real serial backend.
+Status MakeGrbl(Context& c, std::unique_ptr<Turntable>& out) {
+  const TurntableConfig& t = c.config.turntable;
+  std::string path = t.port;
+  if (sim::IsGrblSimSpec(t.port)) {
+    sim::GrblSimOptions o;
+    o.axis = std::max(0, grbl::AxisIndex(t.axis));
+    // Board settings that agree with the config, so the settings check passes.
+    o.steps_per_unit = static_cast<double>(t.steps_per_rev) * t.microsteps * t.gear_ratio /
+                       (360.0 * t.units_per_degree);
+    o.max_rate = t.max_speed_dps * t.units_per_degree * 60.0;
+    o.accel = t.accel_dps2 * t.units_per_degree;
+    o.homing_enabled = t.homing;
+    ER_RETURN_IF_ERROR(sim::ParseGrblSimSpec(t.port, o).Prefixed("port"));
+    std::unique_ptr<sim::GrblSim> board;
+    ER_RETURN_IF_ERROR(sim::GrblSim::Start(o, board));
+    path = board->SlavePath();
+    c.out.backends.push_back(std::shared_ptr<sim::GrblSim>(std::move(board)));
+  }
+  SerialPortOptions so;
+  so.baud = t.baud;
+  std::unique_ptr<LibSerialPort> port;
+  ER_RETURN_IF_ERROR(LibSerialPort::Open(path, so, port));
+  GrblOptions go;
+  go.reply_timeout_ms = std::min(go.reply_timeout_ms, t.timeout_ms);
+  auto table = std::make_unique<GrblTurntable>(t, go, std::move(port), c.clock);
+  ER_RETURN_IF_ERROR(table->Open());
+  out = std::move(table);
+  return Status::Ok();
+}
+
 const std::map<std::string, Maker<Turntable>>& TurntableBackends() {
-  static const std::map<std::string, Maker<Turntable>> table = {{"stepper", MakeStepper}};
+  static const std::map<std::string, Maker<Turntable>> table = {{"stepper", MakeStepper},
+                                                                {"grbl", MakeGrbl}};
   return table;
 }
 

@@ -22,15 +22,15 @@ struct SimWorld;
 }
 
 struct RigDevices {
+  // Shared backend state (a simulated world, open GPIO chips) that the devices below use;
+  // declared first so that it is destroyed last, after every device that refers to it.
+  std::vector<std::shared_ptr<void>> backends;
   std::unique_ptr<Turntable> turntable;
   std::unique_ptr<Camera> camera;
   std::unique_ptr<RangeScanner> range_scanner;   // null when the rig has none; owns its laser
   std::map<int, std::unique_ptr<Light>> lights;  // by light id
   std::unique_ptr<Button> button;                // null when the rig has none
   std::unique_ptr<DigitalOutput> status_led;     // null when the rig has none
-  // Shared backend state (a simulated world, open GPIO chips) that the devices above use;
-  // declared last so it outlives them.
-  std::vector<std::shared_ptr<void>> backends;
 
   // Every device that may have attachments, for the end of a session.
   std::vector<Device*> AttachmentSources();

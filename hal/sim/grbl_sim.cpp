@@ -159,6 +159,16 @@ struct GrblSim::Impl {
     if (!wire.empty()) (void)!write(master, wire.data(), wire.size());
   }
 
+  // "x,y,z" with our axis at `value`, the others at 0.
+  std::string Join(int n, double value) const {
+    std::string r;
+    for (int i = 0; i < n; ++i) {
+      if (i) r += ',';
+      r += Fmt(i == opt.axis ? value : 0.0);
+    }
+    return r;
+  }
+
   double CurrentPos(double now) const {
     if (!block_active || state == State::kHold) return state == State::kHold ? hold_pos : pos;
     const Block& b = planner.front();
@@ -181,13 +191,12 @@ struct GrblSim::Impl {
     }
     const int n = std::max(3, opt.axis + 1);
     std::string s = std::string("<") + name + "|MPos:";
-    for (int i = 0; i < n; ++i) s += (i ? "," : "") + Fmt(i == opt.axis ? p : 0.0);
+    s += Join(n, p);
     const double speed = (state == State::kRun && block_active && !planner.front().dwell)
                              ? planner.front().speed * 60 : 0;
     s += "|FS:" + std::to_string(static_cast<int>(speed)) + ",0";
     if (reports++ % 10 == 0) {
-      s += "|WCO:";
-      for (int i = 0; i < n; ++i) s += (i ? "," : "") + Fmt(i == opt.axis ? opt.g54 : 0.0);
+      s += "|WCO:" + Join(n, opt.g54);
     }
     Emit(s + ">");
   }
@@ -213,8 +222,8 @@ struct GrblSim::Impl {
 
   void SoftReset() {
     ++counters.resets;
-    const bool moving = state == State::kRun || state == State::kHome ||
-                        (state == State::kHold && block_active);
+    // A completed feed hold (Hold:0) is safe to reset from, as in GRBL; motion is not.
+    const bool moving = state == State::kRun || state == State::kHome;
     pos = CurrentPos(Now());
     planner.clear();
     block_active = false;
@@ -312,11 +321,7 @@ struct GrblSim::Impl {
     }
     if (s == "$#") {
       const int n = std::max(3, opt.axis + 1);
-      auto vec = [&](double axis_value) {
-        std::string r;
-        for (int i = 0; i < n; ++i) r += (i ? "," : "") + Fmt(i == opt.axis ? axis_value : 0.0);
-        return r;
-      };
+      auto vec = [&](double axis_value) { return Join(n, axis_value); };
       Emit("[G54:" + vec(opt.g54) + "]");
       for (const char* g : {"G55", "G56", "G57", "G58", "G59", "G28", "G30", "G92"})
         Emit(std::string("[") + g + ":" + vec(0) + "]");
@@ -439,7 +444,16 @@ struct GrblSim::Impl {
       if (homing_ok_pending) Emit("ok");
       homing_ok_pending = false;
     }
-    if (state == State::kAlarm || state == State::kHold || state == State::kHome) return;
+    if (state != State::kAlarm && state != State::kHold && state != State::kHome) Advance(now);
+    // A dwell holds the lines behind it, as GRBL's protocol loop does; so does homing.
+    while (!dwell_blocking && !lines.empty() && state != State::kHome) {
+      std::string l = lines.front();
+      lines.pop_front();
+      Execute(l);
+    }
+  }
+
+  void Advance(double now) {
     for (;;) {
       if (!block_active) {
         if (planner.empty()) {
@@ -465,9 +479,12 @@ struct GrblSim::Impl {
       }
       const double duration = std::abs(b.target - block_p0) / b.speed;
       if (alarm_in_block && now - block_t0 >= duration / 2) {
+        // A limit switch halfway: the axis stops dead on it.
+        const double at = (block_p0 + b.target) / 2;
         alarm_in_block = false;
         opt.alarm_after_moves = -1;
         RaiseAlarm(opt.alarm_code, opt.alarm_code == 1 ? "[MSG:Reset to continue]" : nullptr);
+        pos = at;
         return;
       }
       if (now - block_t0 < duration) break;
@@ -475,13 +492,6 @@ struct GrblSim::Impl {
       planner.pop_front();
       block_active = false;
       ++counters.moves_completed;
-    }
-    // A dwell holds the lines behind it, as GRBL's protocol loop does.
-    while (!dwell_blocking && !lines.empty() && state != State::kHome) {
-      std::string l = lines.front();
-      lines.pop_front();
-      Execute(l);
-      if (dwell_blocking) break;
     }
   }
 };
@@ -567,6 +577,15 @@ GrblSim::Counters GrblSim::GetCounters() const {
 void GrblSim::SetSilent(bool silent) {
   std::lock_guard<std::mutex> lock(impl_->mu);
   impl_->counters.silent = silent;
+}
+
+}  // namespace er::hal::sim
+
+namespace er::hal::sim {
+
+void GrblSim::SilenceAfterLines(int more) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->opt.silent_after_lines = impl_->counters.lines_received + more;
 }
 
 }  // namespace er::hal::sim

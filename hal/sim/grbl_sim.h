@@ -68,6 +68,8 @@ class GrblSim {
   Counters GetCounters() const;
   // Goes silent (or speaks again) at once.
   void SetSilent(bool silent);
+  // Goes silent once `more` further lines have arrived.
+  void SilenceAfterLines(int more);
 
   struct Impl;
 

@@ -43,7 +43,7 @@ struct LitLight {
 constexpr float kSurfaceEps = 2e-5f;
 
 V3 Shade(const SceneView& view, const std::vector<LitLight>& lights, const V3& org, const V3& dir,
-         const RayHit& hit) {
+         const er::RayHit& hit) {
   const TriMesh& mesh = view.mesh;
   const Eigen::Vector3i& tri = mesh.faces[hit.face];
   const V3 p = org + hit.t * dir;
@@ -108,7 +108,7 @@ std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderR
         for (int sx = 0; sx < ss; ++sx) {
           const double u = x + (sx + 0.5) / ss, v = y + (sy + 0.5) / ss;
           const V3 dir = (r_wc * k.Unproject(u, v).cast<float>()).normalized();
-          const RayHit hit = view.caster.Intersect(org, dir, 0, inf);
+          const er::RayHit hit = view.caster.Intersect(org, dir, 0, inf);
           if (hit.hit) sum += Shade(view, lights, org, dir, hit);
         }
       const std::size_t pix = static_cast<std::size_t>(y) * k.width + x;

@@ -10,35 +10,12 @@
 
 #include "common/mesh.h"
 #include "common/range_scan.h"
+#include "common/raycast/ray_caster.h"
 #include "common/status.h"
 #include "hal/sim/scene.h"
 #include "hal/sim/scene_texture.h"
 
 namespace er::hal::sim {
-
-struct RayHit {
-  bool hit = false;
-  float t = 0;        // distance along the (unit) direction
-  int face = -1;
-  float b1 = 0, b2 = 0;  // barycentrics of the face's second and third vertex
-};
-
-class RayCaster {
- public:
-  static Status Create(const TriMesh& mesh, std::unique_ptr<RayCaster>& out);
-  ~RayCaster();
-  RayCaster(const RayCaster&) = delete;
-  RayCaster& operator=(const RayCaster&) = delete;
-
-  // Thread-safe; `dir` must be unit length.
-  RayHit Intersect(const Eigen::Vector3f& org, const Eigen::Vector3f& dir, float tnear, float tfar) const;
-  bool Occluded(const Eigen::Vector3f& org, const Eigen::Vector3f& dir, float tnear, float tfar) const;
-
- private:
-  struct Impl;
-  explicit RayCaster(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
-};
 
 struct ShadingParams {
   double ambient = 0.08;
@@ -51,7 +28,7 @@ struct SceneView {
   const TriMesh& mesh;
   const std::vector<Eigen::Vector3f>& face_normals;  // unit, one per face
   const SurfaceTexture& texture;
-  const RayCaster& caster;
+  const er::RayCaster& caster;
   const std::vector<SceneLight>& lights;
   ShadingParams shading;
 };

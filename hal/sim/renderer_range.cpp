@@ -27,7 +27,7 @@ RangeScan ScanRangeImage(const SceneView& view, const Pose3& scanner_from_world,
       scan.points[i].setZero();
       const Eigen::Vector3f dir_s = grid.Unproject(c + 0.5, r + 0.5).cast<float>().normalized();
       const Eigen::Vector3f dir = r_ws * dir_s;
-      const RayHit hit = view.caster.Intersect(org, dir, 0, inf);
+      const er::RayHit hit = view.caster.Intersect(org, dir, 0, inf);
       if (!hit.hit) continue;
       if (std::fabs(view.face_normals[hit.face].dot(dir)) < kMinCosIncidence) continue;
       const Eigen::Vector3f p = org + hit.t * dir;

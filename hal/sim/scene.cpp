@@ -37,7 +37,7 @@ class RayCastScene final : public Scene {
       face_normals_.push_back(len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ());
     }
   }
-  Status Build() { return RayCaster::Create(mesh_, caster_); }
+  Status Build() { return er::RayCaster::Create(mesh_, caster_); }
 
   const TriMesh& Mesh() const override { return mesh_; }
   const std::vector<SceneLight>& Lights() const override { return lights_; }
@@ -57,7 +57,7 @@ class RayCastScene final : public Scene {
   std::unique_ptr<SurfaceTexture> texture_;
   std::vector<SceneLight> lights_;
   ShadingParams shading_;
-  std::unique_ptr<RayCaster> caster_;
+  std::unique_ptr<er::RayCaster> caster_;
 };
 
 }  // namespace

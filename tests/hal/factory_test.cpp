@@ -66,28 +66,29 @@ TEST(RigDevices, DevicesShareTheCallersWorld) {
   EXPECT_TRUE(world->LineAsserted("led"));
 }
 
-TEST(RigDevices, GpiodLineIsUnsupportedAndNamed) {
+TEST(RigDevices, MissingGpioChipIsNamedAndNothingStaysOpen) {
   RigConfig config = SimConfig();
-  config.lines["step"].backend = "gpiod";
+  config.lines["step"].backend = "gpiod";  // sim0 is no GPIO chip on this machine
   VirtualClock clock;
   RigDevices d;
   Status s = OpenRigDevices(config, clock, d);
-  EXPECT_EQ(s.code(), Code::kUnsupported);
-  EXPECT_NE(s.message().find("$.lines.step: backend gpiod is not available"), std::string::npos)
-      << s.message();
+  EXPECT_EQ(s.code(), Code::kNotFound) << s.ToString();
+  EXPECT_NE(s.message().find("$.lines.step: sim0 line 0"), std::string::npos) << s.message();
   EXPECT_EQ(d.turntable, nullptr);  // nothing half-open
   EXPECT_TRUE(d.backends.empty());
 }
 
-TEST(RigDevices, UnbuiltDeviceBackendsAreUnsupported) {
+TEST(RigDevices, UnavailableDevicesAreNamed) {
   VirtualClock clock;
   {
     RigConfig config = SimConfig();
     config.turntable.backend = "grbl";
+    config.turntable.port = "/dev/eigenrig-no-such-tty";
     RigDevices d;
     Status s = OpenRigDevices(config, clock, d);
-    EXPECT_EQ(s.code(), Code::kUnsupported);
+    EXPECT_FALSE(s.ok());
     EXPECT_NE(s.message().find("$.turntable"), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find("/dev/eigenrig-no-such-tty"), std::string::npos) << s.message();
   }
   {
     RigConfig config = SimConfig();

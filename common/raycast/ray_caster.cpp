@@ -1,14 +1,13 @@
-// The ray caster over Embree 3: one static triangle geometry, built once (medium quality: a fast build, and rendering is as fast).
-#ifdef ER_HAVE_EMBREE
+// Embree 3: one static triangle geometry, built once (medium quality: a fast build, and tracing is as fast).
 #include <embree3/rtcore.h>
 
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "hal/sim/renderer.h"
+#include "common/raycast/ray_caster.h"
 
-namespace er::hal::sim {
+namespace er {
 
 struct RayCaster::Impl {
   RTCDevice device = nullptr;
@@ -23,11 +22,11 @@ RayCaster::RayCaster(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 RayCaster::~RayCaster() = default;
 
 Status RayCaster::Create(const TriMesh& mesh, std::unique_ptr<RayCaster>& out) {
-  if (mesh.faces.empty()) return {Code::kInvalidArgument, "scene: the mesh has no faces"};
+  if (mesh.faces.empty()) return {Code::kInvalidArgument, "ray caster: the mesh has no faces"};
   auto impl = std::make_unique<Impl>();
   impl->device = rtcNewDevice(nullptr);
   if (!impl->device)
-    return {Code::kUnsupported, "scene: Embree device: error " + std::to_string(rtcGetDeviceError(nullptr))};
+    return {Code::kUnsupported, "ray caster: Embree device: error " + std::to_string(rtcGetDeviceError(nullptr))};
   RTCGeometry geom = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                          3 * sizeof(float), mesh.vertices.size()));
@@ -35,7 +34,7 @@ Status RayCaster::Create(const TriMesh& mesh, std::unique_ptr<RayCaster>& out) {
                                                             3 * sizeof(unsigned), mesh.faces.size()));
   if (!vb || !ib) {
     rtcReleaseGeometry(geom);
-    return {Code::kIo, "scene: Embree could not allocate the mesh buffers"};
+    return {Code::kIo, "ray caster: Embree could not allocate the mesh buffers"};
   }
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
     for (int a = 0; a < 3; ++a) vb[3 * i + a] = mesh.vertices[i][a];
@@ -48,7 +47,7 @@ Status RayCaster::Create(const TriMesh& mesh, std::unique_ptr<RayCaster>& out) {
   rtcReleaseGeometry(geom);
   rtcCommitScene(impl->scene);
   const RTCError err = rtcGetDeviceError(impl->device);
-  if (err != RTC_ERROR_NONE) return {Code::kIo, "scene: Embree build failed: error " + std::to_string(err)};
+  if (err != RTC_ERROR_NONE) return {Code::kIo, "ray caster: Embree build failed: error " + std::to_string(err)};
   out.reset(new RayCaster(std::move(impl)));
   return Status::Ok();
 }
@@ -100,5 +99,4 @@ bool RayCaster::Occluded(const Eigen::Vector3f& org, const Eigen::Vector3f& dir,
   return ray.tfar == -std::numeric_limits<float>::infinity();
 }
 
-}  // namespace er::hal::sim
-#endif  // ER_HAVE_EMBREE
+}  // namespace er

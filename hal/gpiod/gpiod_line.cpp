@@ -1,0 +1,152 @@
+#include "hal/gpiod/gpiod_line.h"
+
+#include <time.h>
+
+#include <cerrno>
+#include <cstring>
+#include <system_error>
+
+#include <gpiod.hpp>
+
+#include "hal/gpiod/gpiod_request.h"
+
+namespace er::hal {
+namespace {
+
+using gpiod_backend::DescribeLine;
+
+constexpr const char* kConsumer = "eigenrig";
+
+Nanos ClockNs(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<Nanos>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
+}
+
+// The one place the bindings' exceptions turn into Statuses.
+template <class Fn>
+Status Guard(const std::string& what, Fn&& fn) {
+  try {
+    return fn();
+  } catch (const std::system_error& e) {
+    const int err = e.code().value();
+    const Code code = (err == ENOENT || err == ENODEV) ? Code::kNotFound : Code::kIo;
+    return {code, what + ": " + e.what() + " (errno " + std::to_string(err) + ")"};
+  } catch (const std::exception& e) {
+    return {Code::kIo, what + ": " + e.what()};
+  }
+}
+
+// Opens the chip and finds the line; the line object keeps the chip open.
+Status FindLine(const LineConfig& config, ::gpiod::line& out) {
+  return Guard(DescribeLine(config), [&]() -> Status {
+    if (config.chip.empty() && !config.line_name.empty()) {
+      out = ::gpiod::find_line(config.line_name);
+    } else {
+      const gpiod_backend::ChipLocation loc = gpiod_backend::ResolveChip(config.chip);
+      ::gpiod::chip chip(loc.device, loc.how);
+      if (!config.line_name.empty()) {
+        out = chip.find_line(config.line_name);
+      } else if (config.offset >= static_cast<int>(chip.num_lines())) {
+        return {Code::kNotFound, "chip " + chip.name() + " has only " +
+                                     std::to_string(chip.num_lines()) + " lines"};
+      } else {
+        out = chip.get_line(static_cast<unsigned>(config.offset));
+      }
+    }
+    if (!out) return {Code::kNotFound, "no such line"};
+    return Status::Ok();
+  });
+}
+
+class GpiodOutput final : public DigitalOutput {
+ public:
+  GpiodOutput(std::string key, LineConfig config, ::gpiod::line line)
+      : key_(std::move(key)), config_(std::move(config)), line_(std::move(line)) {}
+  ~GpiodOutput() override {
+    try {
+      line_.release();
+    } catch (...) {  // releasing on the way out: nothing useful to report
+    }
+  }
+  Status Set(bool value) override {
+    return Guard(DescribeLine(config_) + " set", [&] {
+      line_.set_value(value ? 1 : 0);
+      return Status::Ok();
+    });
+  }
+  std::string Name() const override { return key_; }
+
+ private:
+  std::string key_;
+  LineConfig config_;
+  ::gpiod::line line_;
+};
+
+class GpiodInput final : public DigitalInput {
+ public:
+  GpiodInput(std::string key, LineConfig config, ::gpiod::line line)
+      : key_(std::move(key)), config_(std::move(config)), line_(std::move(line)) {}
+  ~GpiodInput() override {
+    try {
+      line_.release();
+    } catch (...) {
+    }
+  }
+  Status Read(bool& value) override {
+    return Guard(DescribeLine(config_) + " read", [&] {
+      value = line_.get_value() != 0;
+      return Status::Ok();
+    });
+  }
+  Status WaitEdge(Nanos timeout, Edge& out) override {
+    return Guard(DescribeLine(config_) + " wait edge", [&]() -> Status {
+      if (!line_.event_wait(std::chrono::nanoseconds(timeout < 0 ? 0 : timeout)))
+        return {Code::kTimeout, "no edge in " + std::to_string(ToMs(timeout)) + " ms"};
+      const ::gpiod::line_event ev = line_.event_read();
+      out.rising = ev.event_type == ::gpiod::line_event::RISING_EDGE;
+      out.timestamp = gpiod_backend::EventTimeToMonotonic(
+          static_cast<Nanos>(ev.timestamp.count()), ClockNs(CLOCK_MONOTONIC),
+          ClockNs(CLOCK_REALTIME));
+      return Status::Ok();
+    });
+  }
+  std::string Name() const override { return key_; }
+
+ private:
+  std::string key_;
+  LineConfig config_;
+  ::gpiod::line line_;
+};
+
+Status Request(const LineConfig& config, ::gpiod::line& line) {
+  ER_RETURN_IF_ERROR(FindLine(config, line));
+  return Guard(DescribeLine(config) + " request", [&] {
+    line.request(gpiod_backend::MakeLineRequest(config, kConsumer), 0);
+    return Status::Ok();
+  });
+}
+
+}  // namespace
+
+Status OpenGpiodOutput(const std::string& key, const LineConfig& config,
+                       std::unique_ptr<DigitalOutput>& out) {
+  if (config.direction != "output")
+    return {Code::kInvalidArgument, "line " + key + " is configured as an " + config.direction};
+  ::gpiod::line line;
+  ER_RETURN_IF_ERROR(Request(config, line));
+  out = std::make_unique<GpiodOutput>(key, config, std::move(line));
+  return Status::Ok();
+}
+
+Status OpenGpiodInput(const std::string& key, const LineConfig& config,
+                      std::unique_ptr<DigitalInput>& out) {
+  if (config.direction != "input")
+    return {Code::kInvalidArgument, "line " + key + " is configured as an " + config.direction};
+  ::gpiod::line line;
+  ER_RETURN_IF_ERROR(Request(config, line));
+  out = std::make_unique<GpiodInput>(key, config, std::move(line));
+  return Status::Ok();
+}
+
+}  // namespace er::hal
