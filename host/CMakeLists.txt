@@ -1,12 +1,19 @@
 # Host stages: one library per folder, each run by one etex subcommand (exe/).
-foreach(stage receive info eigen)
+foreach(stage receive info eigen reconstruct cells synth)
   file(GLOB SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   add_library(er_host_${stage} ${SRC})
   target_link_libraries(er_host_${stage} PUBLIC er_common er_dataset)
 endforeach()
 target_link_libraries(er_host_receive PRIVATE er_asio)
 target_link_libraries(er_host_eigen PRIVATE PkgConfig::ZSTD)
+target_link_libraries(er_host_cells PUBLIC er_host_eigen er_raycast)
+target_link_libraries(er_host_synth PUBLIC er_host_cells er_host_eigen er_raycast)
+find_package(Open3D REQUIRED)
+# Global, so targets outside host/ (tests) that link er_host_reconstruct see it too.
+set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)
+target_link_libraries(er_host_reconstruct PRIVATE Open3D::Open3D)
 
 file(GLOB ETEX_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exe/*.cpp)
 add_executable(etex ${ETEX_SRC})
 target_link_libraries(etex PRIVATE er_host_receive er_host_info CLI11::CLI11)
+target_link_libraries(etex PRIVATE er_host_synth er_host_cells)

@@ -13,6 +13,8 @@ constexpr int kExitUsage = 2;     // bad arguments, or the input is not what was
 int RunReceive(int argc, char** argv);
 int RunInfo(int argc, char** argv);
 int RunDemo(int argc, char** argv);
+int RunCompress(int argc, char** argv);
+int RunSynth(int argc, char** argv);
 
 // CLI11's NonNegativeNumber / PositiveNumber print DBL_MAX in their message; these say what
 // they want.

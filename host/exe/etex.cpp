@@ -21,6 +21,8 @@ const Command kCommands[] = {
     {"receive", &RunReceive, "receive a capture from the rig and write the dataset"},
     {"info", &RunInfo, "summarise and check a capture folder"},
     {"demo", &RunDemo, "run the simulated rig (rigd) against an in-process receiver"},
+    {"compress", &RunCompress, "cells, per-cell eigenspace compression, model file and metrics"},
+    {"synth", &RunSynth, "synthesise a captured pose from a model"},
 };
 
 void Usage(std::FILE* out) {

@@ -1,0 +1,32 @@
+#pragma once
+// The colour frames a cell stage works on: a pose and an image per frame, from a capture folder
+// and a poses file (ground truth now, `etex align`'s output later).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/geometry.h"
+#include "common/image_io.h"
+
+namespace er {
+
+struct CellFrame {
+  std::uint64_t seq = 0;
+  std::string file;           // relative to the capture folder
+  std::string image_path;     // absolute or relative to the working directory
+  int light_id = -1;
+  double table_angle_deg = 0;
+  Pose3 cam_from_world = Pose3::Identity();
+  Intrinsics intrinsics;
+};
+
+// Colour frames of `light_id` (-1: the only light there is; several lights then is an error)
+// that have a pose, in step order. Throws er::Error when the dataset or poses cannot be read or
+// nothing matches.
+std::vector<CellFrame> LoadCellFrames(const std::string& dataset_dir, const std::string& poses_path,
+                                      int light_id);
+
+// Reads frame f's image (throws er::Error), checking its size against the intrinsics.
+RgbImage LoadFrameImage(const CellFrame& f);
+
+}  // namespace er

@@ -1,0 +1,116 @@
+// One triangle in one frame: visibility per texel and the warp into the normalised cell.
+#include <algorithm>
+#include <cmath>
+
+#include "host/cells/cell_builder.h"
+#include "host/cells/image_sample.h"
+#include "host/cells/ycrcb.h"
+
+namespace er {
+
+int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const CellLayout& layout,
+                 const CellFrame& frame, const RgbImage& image, std::vector<float>& row,
+                 std::vector<std::uint8_t>& known) {
+  const Eigen::Vector3i& f = mesh.faces[face];
+  const Eigen::Vector3f v0 = mesh.vertices[f[0]], v1 = mesh.vertices[f[1]], v2 = mesh.vertices[f[2]];
+  const Eigen::Matrix3f R = frame.cam_from_world.linear().cast<float>();
+  const Eigen::Vector3f t = frame.cam_from_world.translation().cast<float>();
+  const Eigen::Vector3f C = (frame.cam_from_world.inverse().translation()).cast<float>();
+  const Eigen::Vector3f e1 = v1 - v0, e2 = v2 - v0;
+  if (e1.cross(e2).dot(C - v0) <= 0) return -1;  // back-facing (faces are CCW from outside)
+
+  const Intrinsics& K = frame.intrinsics;
+  const float fx = static_cast<float>(K.fx), fy = static_cast<float>(K.fy);
+  const float cx = static_cast<float>(K.cx), cy = static_cast<float>(K.cy);
+  const float W = static_cast<float>(K.width), H = static_cast<float>(K.height);
+  Eigen::Vector2f px[3];
+  const Eigen::Vector3f* vs[3] = {&v0, &v1, &v2};
+  float xmin = 1e30f, xmax = -1e30f, ymin = 1e30f, ymax = -1e30f;
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3f pc = R * *vs[a] + t;
+    if (pc.z() <= 1e-6f) return -1;
+    px[a] = {fx * pc.x() / pc.z() + cx, fy * pc.y() / pc.z() + cy};
+    xmin = std::min(xmin, px[a].x()), xmax = std::max(xmax, px[a].x());
+    ymin = std::min(ymin, px[a].y()), ymax = std::max(ymax, px[a].y());
+  }
+  if (xmax < 0 || ymax < 0 || xmin > W || ymin > H) return -1;
+  const float edge = std::max({(px[1] - px[0]).norm(), (px[2] - px[1]).norm(), (px[0] - px[2]).norm()});
+
+  const int S = layout.S, N = layout.texels(), B = layout.blocks(), D = layout.dims();
+  const float Sf = static_cast<float>(S);
+  // Box filter when a texel step spans more than a pixel.
+  const int n = std::clamp(static_cast<int>(std::ceil(edge / Sf - 0.01f)), 1, 4);
+  row.assign(D, 0.0f);
+  known.assign(D, 0);
+  float chroma_count[2048];
+  std::vector<float> count_big;
+  float* cnt = chroma_count;
+  if (B > 2048) {
+    count_big.assign(B, 0.0f);
+    cnt = count_big.data();
+  } else {
+    std::fill(cnt, cnt + B, 0.0f);
+  }
+
+  auto project = [&](float b1, float b2, float& x, float& y) {
+    const Eigen::Vector3f P = v0 + b1 * e1 + b2 * e2;
+    const Eigen::Vector3f pc = R * P + t;
+    x = fx * pc.x() / pc.z() + cx;
+    y = fy * pc.y() / pc.z() + cy;
+  };
+
+  int visible = 0;
+  for (int i = 0; i < S; ++i) {
+    for (int j = 0; j < S - i; ++j) {
+      const float b1 = (static_cast<float>(i) + 1.0f / 3.0f) / Sf, b2 = (static_cast<float>(j) + 1.0f / 3.0f) / Sf;
+      const Eigen::Vector3f P = v0 + b1 * e1 + b2 * e2;
+      const Eigen::Vector3f pc = R * P + t;
+      if (pc.z() <= 1e-6f) continue;
+      const float x = fx * pc.x() / pc.z() + cx, y = fy * pc.y() / pc.z() + cy;
+      if (x < 0 || y < 0 || x > W || y > H) continue;
+      Eigen::Vector3f d = P - C;
+      const float dist = d.norm();
+      d /= dist;
+      if (caster.Occluded(C, d, 0.0f, dist * (1.0f - 1e-4f))) continue;
+      float rgb[3];
+      if (n == 1) {
+        SampleBilinear(image, x, y, rgb);
+      } else {
+        rgb[0] = rgb[1] = rgb[2] = 0;
+        for (int qa = 0; qa < n; ++qa) {
+          for (int qb = 0; qb < n; ++qb) {
+            float sb1 = (static_cast<float>(i) + 1.0f / 3.0f + (qa + 0.5f) / n - 0.5f) / Sf;
+            float sb2 = (static_cast<float>(j) + 1.0f / 3.0f + (qb + 0.5f) / n - 0.5f) / Sf;
+            sb1 = std::max(sb1, 0.0f), sb2 = std::max(sb2, 0.0f);
+            if (sb1 + sb2 > 1.0f) {
+              const float s = 1.0f / (sb1 + sb2);
+              sb1 *= s, sb2 *= s;
+            }
+            float sx, sy, c[3];
+            project(sb1, sb2, sx, sy);
+            SampleBilinear(image, sx, sy, c);
+            for (int k = 0; k < 3; ++k) rgb[k] += c[k];
+          }
+        }
+        for (int k = 0; k < 3; ++k) rgb[k] /= static_cast<float>(n * n);
+      }
+      const YCrCb ycc = RgbToYCrCb(rgb[0], rgb[1], rgb[2]);
+      const int idx = CellLayout::Index(i, j, S), blk = layout.BlockOf(i, j);
+      row[idx] = ycc.y;
+      known[idx] = 1;
+      row[N + blk] += ycc.cr;
+      row[N + B + blk] += ycc.cb;
+      cnt[blk] += 1.0f;
+      ++visible;
+    }
+  }
+  for (int b = 0; b < B; ++b) {
+    if (cnt[b] <= 0) continue;
+    row[N + b] /= cnt[b];
+    row[N + B + b] /= cnt[b];
+    known[N + b] = known[N + B + b] = 1;
+  }
+  return visible;
+}
+
+}  // namespace er

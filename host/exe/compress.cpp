@@ -1,0 +1,85 @@
+// etex compress DATASET --mesh M --poses P --out MODEL [--json] [--eigenratio T] [--mean ...]
+//   [--quant ...] [--cell-size fixed|adaptive] [--light ID]: cells, per-cell eigenspaces, the
+// model file, and the metrics of every captured pose synthesised back from it.
+#include <cstdio>
+#include <fstream>
+
+#include "common/atomic_file.h"
+#include "common/log.h"
+#include "host/cells/cell_frames.h"
+#include "host/exe/commands.h"
+#include "host/synth/compress_job.h"
+
+namespace er {
+
+int RunCompress(int argc, char** argv) {
+  std::string dataset, mesh_path, poses_path, log_level = "info", mean = "texel", quant = "q8",
+      cell_size = "fixed", chroma = "411";
+  int light = -1;
+  bool json = false, no_eval = false;
+  CompressJobOptions o;
+  CLI::App app{"Cut every colour frame into cells (one per mesh triangle), compress each cell's "
+               "image sequence in its own eigenspace, write the model, then synthesise every "
+               "captured pose from the model and compare it with the real image.",
+               "etex compress"};
+  app.add_option("dataset", dataset, "the capture folder")->required();
+  app.add_option("--mesh", mesh_path, "triangle mesh (PLY), e.g. DATASET/ground_truth/mesh.ply")->required();
+  app.add_option("--poses", poses_path, "poses file, e.g. DATASET/ground_truth/poses.json")->required();
+  app.add_option("--out", o.out, "the model file to write (.etex)")->required();
+  app.add_flag("--json", json, "print the metrics as one JSON object (also written to OUT.json)");
+  app.add_option("--eigenratio", o.compress.eigen.eigenratio, "eigen ratio threshold T (Eq. 13)")
+      ->capture_default_str();
+  app.add_option("--mean", mean, "mean removed per cell: texel (per-texel) | scalar (the paper's E)")
+      ->capture_default_str();
+  app.add_option("--quant", quant, "storage of V and G: f32 | f32z | q16 | q8")->capture_default_str();
+  app.add_option("--cell-size", cell_size, "fixed (the paper: from the largest triangle) | adaptive")
+      ->capture_default_str();
+  app.add_option("--texel-px", o.cells.texel_px, "pixels per texel step at a triangle's largest projection")
+      ->capture_default_str();
+  app.add_option("--max-side", o.cells.max_side, "largest cell side S")->capture_default_str();
+  app.add_option("--chroma", chroma, "chroma layout: 411 (the paper) | 444")->capture_default_str();
+  app.add_option("--min-visible", o.cells.min_visible,
+                 "fraction of a cell's texels that must be visible for a pose to give it a row")
+      ->capture_default_str();
+  app.add_option("--impute-iters", o.cells.impute_iters, "low-rank imputation rounds for occluded texels")
+      ->capture_default_str();
+  app.add_option("--light", light, "light id of the colour frames (-1: the only one)")->capture_default_str();
+  app.add_option("--threads", o.compress.threads, "worker threads (0: all cores)")->capture_default_str();
+  app.add_option("--memory-mb", o.cells.memory_mb, "memory for cell rows held at once")->capture_default_str();
+  app.add_option("--synth-dir", o.synth_dir, "also write the synthesised frames here");
+  app.add_flag("--no-eval", no_eval, "skip synthesising the captured poses (no error metrics)");
+  AddLogLevel(app, log_level);
+  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
+  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  o.compress.eigen.mean = ParseMeanMode(mean == "texel" ? "per-texel" : mean);
+  o.write.encoding = ParseModelEncoding(quant);
+  o.cells.cell_size = ParseCellSizeMode(cell_size);
+  o.cells.chroma = ParseChromaLayout(chroma.c_str());
+  o.cells.threads = o.compress.threads;
+  o.evaluate = !no_eval;
+  ThrowIfError(o.Check());
+
+  TriMesh mesh;
+  ThrowIfError(ReadMeshPly(mesh_path, mesh));
+  ThrowIfError(mesh.Validate(mesh_path));
+  const std::vector<CellFrame> frames = LoadCellFrames(dataset, poses_path, light);
+  Log("compress")->info("{} frames, {} triangles", frames.size(), mesh.faces.size());
+  const nlohmann::json j = RunCompressJob(mesh, mesh_path, frames,
+                                          [&](std::size_t i) { return LoadFrameImage(frames[i]); }, o);
+  const std::string text = j.dump(2);
+  ThrowIfError(WriteFileAtomic(o.out + ".json", text));
+  if (json) {
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("cells %d  poses %d  avg_dims %.3f  compression %.2f:1  essential %.2f:1  "
+                "error/pixel %s  PSNR %s dB  %.1f s  peak %.0f MB\n",
+                j["cells"].get<int>(), j["poses"].get<int>(), j["avg_dims"].get<double>(),
+                j["compression_ratio"].get<double>(), j["essential_ratio"].get<double>(),
+                j["error_per_pixel"].is_null() ? "-" : std::to_string(j["error_per_pixel"].get<double>()).c_str(),
+                j["psnr_db"].is_null() ? "-" : std::to_string(j["psnr_db"].get<double>()).c_str(),
+                j["seconds"].get<double>(), j["peak_rss_mb"].get<double>());
+  }
+  return kExitOk;
+}
+
+}  // namespace er

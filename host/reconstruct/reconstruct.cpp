@@ -1,0 +1,104 @@
+#include "host/reconstruct/reconstruct.h"
+
+#include <chrono>
+
+#include "common/atomic_file.h"
+#include "common/geometry.h"
+#include "common/log.h"
+
+namespace er {
+
+Status ReconstructOptions::Check() const {
+  ER_RETURN_IF_ERROR(scan.Check().Prefixed("scan"));
+  ER_RETURN_IF_ERROR(registration.Check().Prefixed("registration"));
+  ER_RETURN_IF_ERROR(surface.Check().Prefixed("surface"));
+  return Status::Ok();
+}
+
+ReconstructResult Reconstruct(const std::vector<RangeScan>& scans,
+                              const std::vector<double>& angles_deg,
+                              const ReconstructOptions& o) {
+  ThrowIfError(o.Check());
+  if (scans.size() != angles_deg.size()) throw Error("one table angle per scan is needed");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto log = Log("reconstruct");
+  ReconstructResult out;
+  std::vector<ScanCloud> clouds;
+  clouds.reserve(scans.size());
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    try {
+      clouds.push_back(MakeScanCloud(scans[i], o.scan));
+    } catch (const Error& e) {
+      throw Error("scan " + std::to_string(i) + ": " + e.what(), e.code());
+    }
+    const ScanCloud& c = clouds.back();
+    out.scan_points.push_back(c.points.size());
+    log->info("scan {}: {} grid points, {} kept ({} without normal, {} grazing, {} outliers)", i,
+              c.grid_points, c.points.size(), c.dropped_no_normal, c.dropped_grazing,
+              c.dropped_outliers);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  out.scan_seconds = std::chrono::duration<double>(t1 - t0).count();
+  out.registration = RegisterScans(clouds, angles_deg, o.registration);
+  log->info("registration: {:.2f} s", out.registration.seconds);
+  out.mesh = BuildSurface(clouds, out.registration.world_from_scan, o.surface, &out.surface);
+  log->info("surface: {} triangles, {:.2f} s", out.mesh.faces.size(), out.surface.seconds);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+nlohmann::json RegistrationJson(const std::vector<std::string>& files,
+                                const RegistrationResult& r) {
+  nlohmann::json scans = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.world_from_scan.size(); ++i) {
+    scans.push_back({{"file", i < files.size() ? files[i] : std::to_string(i)},
+                     {"world_from_scan", PoseToJson(r.world_from_scan[i])}});
+  }
+  return {{"scans", scans}};
+}
+
+nlohmann::json ReconstructReportJson(const std::vector<std::string>& files,
+                                     const ReconstructResult& r) {
+  nlohmann::json j = RegistrationJson(files, r.registration);
+  for (std::size_t i = 0; i < j["scans"].size() && i < r.scan_points.size(); ++i) {
+    j["scans"][i]["points"] = r.scan_points[i];
+    j["scans"][i]["angle_offset_deg"] = r.registration.offsets_deg[i];
+    if (i < r.registration.turn_deg.size()) j["scans"][i]["turn_deg"] = r.registration.turn_deg[i];
+  }
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& p : r.registration.pairs)
+    pairs.push_back({{"source", p.source}, {"target", p.target}, {"neighbours", p.neighbours},
+                     {"overlap", p.overlap}, {"rms_point_to_plane_m", p.rms}});
+  j["pairs"] = pairs;
+  const auto& a = r.registration.axis;
+  j["axis"] = {a.x(), a.y(), a.z()};
+  const auto& s = r.surface;
+  j["mesh"] = {{"vertices", r.mesh.vertices.size()},
+               {"triangles", r.mesh.faces.size()},
+               {"merged_points", s.merged_points},
+               {"poisson_triangles", s.poisson_triangles},
+               {"trimmed_vertices", s.trimmed_vertices},
+               {"trim_kept", s.trim_kept},
+               {"edge_manifold", s.edge_manifold},
+               {"vertex_manifold", s.vertex_manifold},
+               {"watertight", s.watertight},
+               {"self_intersecting", s.self_intersecting},
+               {"hole_loops", s.hole_loops},
+               {"intersections_repaired", s.intersections_repaired},
+               {"has_reflectance", !r.mesh.reflectance.empty()}};
+  j["seconds"] = {{"scans", r.scan_seconds},
+                  {"registration", r.registration.seconds},
+                  {"surface", s.seconds},
+                  {"total", r.seconds}};
+  return j;
+}
+
+Status WriteReconstruction(const std::string& out_dir, const std::vector<std::string>& files,
+                           const ReconstructResult& result) {
+  ER_RETURN_IF_ERROR(MakeDirs(out_dir));
+  ER_RETURN_IF_ERROR(WriteFileAtomic(out_dir + "/registration.json",
+                                     RegistrationJson(files, result.registration).dump(2) + "\n"));
+  return WriteMeshPly(out_dir + "/mesh.ply", result.mesh);
+}
+
+}  // namespace er

@@ -1,0 +1,54 @@
+#pragma once
+// The reconstruct stage: range scans + table angles -> registered poses and one closed mesh.
+// Open3D stays inside host/reconstruct's .cpp files; this header uses only er types and Eigen.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/mesh.h"
+#include "common/range_scan.h"
+#include "common/status.h"
+#include "host/reconstruct/register_scans.h"
+#include "host/reconstruct/scan_cloud.h"
+#include "host/reconstruct/surface.h"
+
+namespace er {
+
+struct ReconstructOptions {
+  // Per scan: grid normals, grazing-angle and outlier filters.
+  ScanCloudOptions scan;
+  // Angle prior, pairwise ICP, pose graph.
+  RegistrationOptions registration;
+  // Poisson, trim, decimation, attributes.
+  SurfaceOptions surface;
+
+  Status Check() const;
+};
+
+struct ReconstructResult {
+  RegistrationResult registration;
+  TriMesh mesh;
+  SurfaceReport surface;
+  std::vector<std::size_t> scan_points;  // per scan, points kept after filtering
+  double scan_seconds = 0.0;             // per-scan step, all scans
+  double seconds = 0.0;                  // whole stage (without reading files)
+};
+
+// scans and angles_deg are parallel (angle = table angle of each scan, degrees). Throws
+// er::Error on bad options or input.
+ReconstructResult Reconstruct(const std::vector<RangeScan>& scans,
+                              const std::vector<double>& angles_deg,
+                              const ReconstructOptions& options);
+
+// registration.json: {"scans": [{"file": ..., "world_from_scan": 16 numbers row-major}]}.
+nlohmann::json RegistrationJson(const std::vector<std::string>& files,
+                                const RegistrationResult& registration);
+// The --json report: poses, pair residuals (RMS in metres), mesh figures, timings.
+nlohmann::json ReconstructReportJson(const std::vector<std::string>& files,
+                                     const ReconstructResult& result);
+// Writes out_dir/registration.json and out_dir/mesh.ply (atomically; creates out_dir).
+Status WriteReconstruction(const std::string& out_dir, const std::vector<std::string>& files,
+                           const ReconstructResult& result);
+
+}  // namespace er

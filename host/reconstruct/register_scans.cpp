@@ -1,0 +1,342 @@
+// Turntable registration on Open3D: point-to-plane ICP per neighbour pair (coarse to fine, with
+// a small sweep of angle offsets at the coarse level) and GlobalOptimization over the pose graph.
+#include "host/reconstruct/register_scans.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include <open3d/geometry/KDTreeFlann.h>
+#include <open3d/pipelines/registration/GlobalOptimization.h>
+#include <open3d/pipelines/registration/PoseGraph.h>
+#include <open3d/pipelines/registration/Registration.h>
+#include <open3d/pipelines/registration/TransformationEstimation.h>
+#include <open3d/utility/Logging.h>
+
+#include "common/log.h"
+#include "host/reconstruct/o3d_util.h"
+
+namespace er {
+namespace {
+
+namespace reg = open3d::pipelines::registration;
+using Cloud = open3d::geometry::PointCloud;
+using CloudPtr = std::shared_ptr<Cloud>;
+
+constexpr double kDeg = M_PI / 180.0;
+
+// One scan at every level.
+struct Pyramid {
+  std::vector<CloudPtr> level;
+  Eigen::Vector3d centroid;
+};
+
+Eigen::Matrix4d Rotation(const Eigen::Vector3d& axis, double deg, const Eigen::Vector3d& from,
+                         const Eigen::Vector3d& to) {
+  // x -> R (x - from) + to
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(deg * kDeg, axis).toRotationMatrix();
+  m.block<3, 3>(0, 0) = r;
+  m.block<3, 1>(0, 3) = to - r * from;
+  return m;
+}
+
+reg::RegistrationResult Icp(const Cloud& src, const Cloud& tgt, const IcpLevel& l,
+                            const Eigen::Matrix4d& init) {
+  return reg::RegistrationICP(src, tgt, l.max_distance, init,
+                              reg::TransformationEstimationPointToPlane(),
+                              reg::ICPConvergenceCriteria(1e-7, 1e-7, l.iterations));
+}
+
+double Overlap(const Cloud& src, const Cloud& tgt, double dist, const Eigen::Matrix4d& t) {
+  return reg::EvaluateRegistration(src, tgt, dist, t).fitness_;
+}
+
+}  // namespace
+
+Status RegistrationOptions::Check() const {
+  if (!(axis.norm() > 0.0)) return {Code::kInvalidArgument, "axis must be non-zero"};
+  if (levels.empty()) return {Code::kInvalidArgument, "levels must not be empty"};
+  for (const auto& l : levels) {
+    if (l.voxel < 0.0 || !(l.max_distance > 0.0) || l.iterations < 1)
+      return {Code::kInvalidArgument, "each ICP level needs voxel >= 0, max_distance > 0, "
+                                      "iterations >= 1"};
+  }
+  if (angle_offsets_deg.empty())
+    return {Code::kInvalidArgument, "angle_offsets_deg must hold at least 0"};
+  if (min_loop_overlap < 0.0 || min_loop_overlap > 1.0)
+    return {Code::kInvalidArgument, "min_loop_overlap must be in [0, 1]"};
+  ER_RETURN_IF_ERROR(multiview.Check().Prefixed("multiview"));
+  return Status::Ok();
+}
+
+double RotationAngleDeg(const Pose3& pose) {
+  return Eigen::AngleAxisd(pose.rotation()).angle() / kDeg;
+}
+
+namespace {
+
+// Point-to-plane residual of source's (thinned) points against target's full-resolution points.
+PairResidual Residual(const Cloud& source, const Cloud& target,
+                      const open3d::geometry::KDTreeFlann& tree, const Eigen::Matrix4d& t_from_s,
+                      double max_distance) {
+  PairResidual r;
+  std::vector<int> idx(1);
+  std::vector<double> d2(1);
+  double sq = 0.0;
+  std::size_t matched = 0;
+  const Eigen::Matrix3d rot = t_from_s.block<3, 3>(0, 0);
+  const Eigen::Vector3d tr = t_from_s.block<3, 1>(0, 3);
+  for (const auto& p : source.points_) {
+    const Eigen::Vector3d q = rot * p + tr;
+    if (tree.SearchKNN(q, 1, idx, d2) < 1 || d2[0] > max_distance * max_distance) continue;
+    const double e = target.normals_[idx[0]].dot(q - target.points_[idx[0]]);
+    sq += e * e;
+    ++matched;
+  }
+  r.overlap = source.points_.empty() ? 0.0 : double(matched) / source.points_.size();
+  r.rms = matched ? std::sqrt(sq / matched) : 0.0;
+  return r;
+}
+
+}  // namespace
+
+std::vector<PairResidual> EvaluatePairs(const std::vector<ScanCloud>& scans,
+                                        const std::vector<Pose3>& world_from_scan, double voxel,
+                                        double max_distance, double min_overlap) {
+  if (scans.size() != world_from_scan.size()) throw Error("one pose per scan is needed");
+  const int n = static_cast<int>(scans.size());
+  std::vector<CloudPtr> full(n), thin(n);
+  std::vector<std::unique_ptr<open3d::geometry::KDTreeFlann>> tree(n);
+  for (int i = 0; i < n; ++i) {
+    full[i] = o3d::ToPointCloud(scans[i]);
+    thin[i] = o3d::Downsample(*full[i], voxel);
+    tree[i] = std::make_unique<open3d::geometry::KDTreeFlann>(*full[i]);
+  }
+  std::vector<PairResidual> out;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      const Eigen::Matrix4d t_from_s = (world_from_scan[j].inverse() * world_from_scan[i]).matrix();
+      PairResidual r = Residual(*thin[i], *full[j], *tree[j], t_from_s, max_distance);
+      if (r.overlap < min_overlap) continue;
+      r.source = i;
+      r.target = j;
+      out.push_back(r);
+    }
+  return out;
+}
+
+RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
+                                 const std::vector<double>& angles_deg,
+                                 const RegistrationOptions& o) {
+  ThrowIfError(o.Check());
+  const int n = static_cast<int>(scans.size());
+  if (n < 2) throw Error("registration needs at least two scans");
+  if (angles_deg.size() != scans.size()) throw Error("one table angle per scan is needed");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto log = Log("reconstruct");
+  open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Warning);
+
+  std::vector<Pyramid> pyr(n);
+  for (int i = 0; i < n; ++i) {
+    if (scans[i].points.empty()) throw Error("scan " + std::to_string(i) + " has no points");
+    auto full = o3d::ToPointCloud(scans[i]);
+    for (const auto& l : o.levels) pyr[i].level.push_back(o3d::Downsample(*full, l.voxel));
+    pyr[i].centroid = scans[i].Centroid();
+  }
+  const int last = static_cast<int>(o.levels.size()) - 1;
+  const IcpLevel& fine = o.levels[last];
+  const IcpLevel& l0 = o.levels[0];
+  const double eval_dist = std::max(l0.voxel, 0.25 * l0.max_distance);
+  const bool known_centre = o.axis_point.allFinite();
+
+  // Scans in table-angle order, starting at scan 0.
+  auto rel = [&](int i) {
+    double a = std::fmod(angles_deg[i] - angles_deg[0], 360.0);
+    return a < 0 ? a + 360.0 : a;
+  };
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin() + 1, order.end(), [&](int a, int b) { return rel(a) < rel(b); });
+
+  RegistrationResult out;
+  out.offsets_deg.assign(n, 0.0);
+  std::vector<Eigen::Matrix4d> world(n, Eigen::Matrix4d::Identity());
+  // The scans placed so far, in the world frame, at every level: each new scan is registered
+  // against all of them, which overlaps it far more than its neighbour alone.
+  std::vector<Cloud> placed(o.levels.size());
+  auto place = [&](int i) {
+    for (std::size_t l = 0; l < placed.size(); ++l) {
+      Cloud c = *pyr[i].level[l];
+      c.Transform(world[i]);
+      placed[l] += c;
+    }
+  };
+  place(order[0]);
+
+  // Table centre estimates (world frame) from the scans placed so far: world_from_i turns about
+  // the axis through c, so (I - R_i) c = t_i across the axis. Scans turned by less than 20 deg
+  // fix c poorly and are left out; the axial component is pinned to scan 0's centroid.
+  auto centre_from = [&](const std::vector<int>& ids, const Eigen::Vector3d& axis,
+                         Eigen::Vector3d& c) {
+    Eigen::MatrixXd a(3 * ids.size() + 1, 3);
+    Eigen::VectorXd b(3 * ids.size() + 1);
+    int rows = 0;
+    for (int i : ids) {
+      const Eigen::Matrix3d r = world[i].block<3, 3>(0, 0);
+      if (Eigen::AngleAxisd(r).angle() < 20.0 * kDeg) continue;
+      a.block<3, 3>(rows, 0) = Eigen::Matrix3d::Identity() - r;
+      b.segment<3>(rows) = world[i].block<3, 1>(0, 3);
+      rows += 3;
+    }
+    if (rows == 0) return false;
+    a.row(rows) = axis.transpose();
+    b(rows) = axis.dot(pyr[order[0]].centroid);
+    ++rows;
+    c = a.topRows(rows).colPivHouseholderQr().solve(b.head(rows));
+    return true;
+  };
+
+  // Coarse sweep for scan s: priors from the table angle (about the known or estimated centre,
+  // or putting its centroid on its predecessor's), each tried at every angle offset.
+  struct Fit {
+    Eigen::Matrix4d world_from_s = Eigen::Matrix4d::Identity();
+    double score = -1.0;
+    double offset = 0.0;
+  };
+  auto coarse = [&](int s, int prev, const Eigen::Vector3d& axis,
+                    const std::vector<int>& placed_ids) {
+    std::vector<std::pair<bool, Eigen::Vector3d>> centres;  // (about a centre, centre)
+    if (known_centre) {
+      centres.push_back({true, o.axis_point});
+    } else {
+      centres.push_back({false, Eigen::Vector3d::Zero()});
+      Eigen::Vector3d c;
+      if (centre_from(placed_ids, axis, c)) centres.push_back({true, c});
+      if (placed_ids.size() > 1 && centre_from({placed_ids.back()}, axis, c))
+        centres.push_back({true, c});
+    }
+    Fit best;
+    for (const auto& [about_centre, c] : centres) {
+      for (double off : o.angle_offsets_deg) {
+        const Eigen::Matrix4d init =
+            about_centre
+                ? Rotation(axis, angles_deg[order[0]] - angles_deg[s] + off, c, c)
+                : Eigen::Matrix4d(world[prev] * Rotation(axis, angles_deg[prev] - angles_deg[s] + off,
+                                                         pyr[s].centroid, pyr[prev].centroid));
+        const auto r = Icp(*pyr[s].level[0], placed[0], l0, init);
+        const double score = Overlap(*pyr[s].level[0], placed[0], eval_dist, r.transformation_);
+        if (score > best.score) best = {r.transformation_, score, off};
+      }
+    }
+    return best;
+  };
+
+  // The axis sign: the one under which the first neighbour overlaps best.
+  Eigen::Vector3d axis = o.axis.normalized();
+  if (o.try_axis_flip) {
+    const Fit plus = coarse(order[1], order[0], axis, {});
+    const Fit minus = coarse(order[1], order[0], -axis, {});
+    log->debug("axis sign test: overlap {:.3f} (+) vs {:.3f} (-)", plus.score, minus.score);
+    if (minus.score > plus.score) axis = -axis;
+  }
+  out.axis = axis;
+  std::vector<int> placed_ids;
+  for (int k = 1; k < n; ++k) {
+    const int s = order[k];
+    Fit f = coarse(s, order[k - 1], axis, placed_ids);
+    for (int l = 1; l <= last; ++l)
+      f.world_from_s = Icp(*pyr[s].level[l], placed[l], o.levels[l], f.world_from_s).transformation_;
+    world[s] = f.world_from_s;
+    out.offsets_deg[s] = f.offset;
+    log->debug("scan {}: coarse overlap {:.3f} at offset {:+.0f}", s, f.score, f.offset);
+    place(s);
+    placed_ids.push_back(s);
+  }
+
+  // The pose graph: every pair that overlaps, registered pairwise from the placed poses;
+  // neighbours in angle order are odometry edges, the rest (with the wrap) uncertain loops.
+  reg::PoseGraph graph;
+  for (int i = 0; i < n; ++i) graph.nodes_.emplace_back(world[i]);
+  struct Edge {
+    int s, t;
+    bool neighbours;
+    Eigen::Matrix4d t_from_s;
+  };
+  std::vector<Edge> edges;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      const int s = order[b], t = order[a];
+      const bool odometry = b == a + 1;
+      const bool wrap = o.close_loop && n >= 3 && a == 0 && b == n - 1;
+      Eigen::Matrix4d t_from_s = world[t].inverse() * world[s];
+      t_from_s = Icp(*pyr[s].level[last], *pyr[t].level[last], fine, t_from_s).transformation_;
+      const double ov = Overlap(*pyr[s].level[last], *pyr[t].level[last], fine.max_distance,
+                                t_from_s);
+      if (!(odometry || ov >= o.min_loop_overlap || (wrap && ov > 0.0))) continue;
+      edges.push_back({s, t, odometry || wrap, t_from_s});
+      const Eigen::Matrix6d info = reg::GetInformationMatrixFromPointClouds(
+          *pyr[s].level[last], *pyr[t].level[last], fine.max_distance, t_from_s);
+      graph.edges_.emplace_back(s, t, t_from_s, info, !odometry);
+    }
+  }
+  if (o.global_optimisation && edges.size() > std::size_t(n - 1)) {
+    reg::GlobalOptimization(graph, reg::GlobalOptimizationLevenbergMarquardt(),
+                            reg::GlobalOptimizationConvergenceCriteria(),
+                            reg::GlobalOptimizationOption(fine.max_distance, 0.25, 1.0, 0));
+    const Eigen::Matrix4d w0_inv = graph.nodes_[0].pose_.inverse();
+    for (int i = 0; i < n; ++i) world[i] = w0_inv * graph.nodes_[i].pose_;
+  }
+
+  for (int i = 0; i < n; ++i) {
+    Pose3 p = Pose3::Identity();
+    p.linear() = world[i].block<3, 3>(0, 0);
+    p.translation() = world[i].block<3, 1>(0, 3);
+    out.world_from_scan.push_back(p);
+  }
+  out.multiview = RefineMultiView(scans, out.world_from_scan, o.multiview);
+  for (int i = 0; i < n; ++i) world[i] = out.world_from_scan[i].matrix();
+  // Residuals of the graph's pairs under the final poses: point-to-plane, the multi-view
+  // stage's thinned points against full resolution.
+  {
+    std::vector<CloudPtr> full(n);
+    std::vector<std::unique_ptr<open3d::geometry::KDTreeFlann>> tree(n);
+    for (int i = 0; i < n; ++i) {
+      full[i] = o3d::ToPointCloud(scans[i]);
+      tree[i] = std::make_unique<open3d::geometry::KDTreeFlann>(*full[i]);
+    }
+    const double dist = o.multiview.max_distance;
+    for (const auto& ed : edges) {
+      const CloudPtr thin = o3d::Downsample(*full[ed.s], o.multiview.voxel);
+      PairResidual r = Residual(*thin, *full[ed.t], *tree[ed.t],
+                                world[ed.t].inverse() * world[ed.s], dist);
+      r.source = ed.s;
+      r.target = ed.t;
+      r.neighbours = ed.neighbours;
+      out.pairs.push_back(r);
+    }
+  }
+  // The table axis as the poses show it: each scan's rotation vector, signed by its nominal
+  // turn (a0 - a, wrapped), averaged; the turn angles are reported against the nominal ones.
+  {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int i = 1; i < n; ++i) {
+      const double nominal = std::remainder(angles_deg[0] - angles_deg[i], 360.0);
+      const Eigen::AngleAxisd aa(Eigen::Matrix3d(world[i].block<3, 3>(0, 0)));
+      if (std::abs(nominal) < 1.0 || aa.angle() < 1e-6) continue;
+      sum += (nominal > 0 ? 1.0 : -1.0) * aa.angle() * aa.axis();
+    }
+    if (sum.norm() > 0) out.axis = sum.normalized();
+    out.turn_deg.assign(n, 0.0);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::AngleAxisd aa(Eigen::Matrix3d(world[i].block<3, 3>(0, 0)));
+      out.turn_deg[i] = aa.angle() / kDeg * (aa.axis().dot(out.axis) >= 0 ? 1.0 : -1.0);
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace er

@@ -1,0 +1,90 @@
+#pragma once
+// Registers turntable scans into one frame: a prior from the table angles, pairwise
+// point-to-plane ICP from coarse to fine between neighbouring scans (and the loop closure), then
+// a global pose-graph optimisation. world = the first scan's frame.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/geometry.h"
+#include "common/status.h"
+#include "host/reconstruct/multiview_icp.h"
+#include "host/reconstruct/scan_cloud.h"
+
+namespace er {
+
+// One coarse-to-fine ICP level.
+struct IcpLevel {
+  double voxel = 0.002;           // voxel size the clouds are downsampled to (metres; 0 = none)
+  double max_distance = 0.005;    // correspondence distance (metres)
+  int iterations = 30;            // ICP iteration cap
+};
+
+struct RegistrationOptions {
+  // The table's rotation axis in the scan frame (direction of table +z, common/geometry.h:
+  // world_from_scan_i turns by angle_0 - angle_i about it). Stanford's bunny turns about -y.
+  Eigen::Vector3d axis{0.0, -1.0, 0.0};
+  // Also try the opposite axis sign for the first neighbour's prior and keep the better overlap
+  // (for data whose axis sign is only a guess; the reported axis is measured from the poses).
+  bool try_axis_flip = true;
+  // Known point on the axis in the scan frame. Unset (NaN) = unknown: each new scan is tried
+  // with its centroid on its predecessor's and about centres estimated from the scans placed so
+  // far; each is registered against all scans placed so far, the best overlap wins.
+  Eigen::Vector3d axis_point{NAN, NAN, NAN};
+  // Offsets (degrees) tried around each nominal relative angle at the first level; the one with
+  // the best overlap wins. Nominal angles may be off by several degrees.
+  std::vector<double> angle_offsets_deg{0, -4, 4, -8, 8, -12, 12, -16, 16};
+  // Coarse-to-fine levels; the first one is the one the offsets are tried at.
+  std::vector<IcpLevel> levels{{0.005, 0.02, 40}, {0.002, 0.006, 40}, {0.001, 0.003, 50}};
+  // Pairs other than neighbours whose overlap (fraction of matched points at the last level)
+  // reaches this join the pose graph as loop closures.
+  double min_loop_overlap = 0.15;
+  // Add the edge from the last scan (by angle) back to the first when the scans go round.
+  bool close_loop = true;
+  // Pose-graph optimisation (Open3D GlobalOptimization, Levenberg-Marquardt).
+  bool global_optimisation = true;
+  // Final simultaneous multi-view ICP after the pose graph (iterations = 0: off).
+  MultiViewOptions multiview;
+
+  Status Check() const;
+};
+
+// Residuals of one scan pair under the final poses.
+struct PairResidual {
+  int source = 0;           // scan indices (input order)
+  int target = 0;
+  bool neighbours = false;  // a neighbour (odometry) edge, else a loop closure
+  double overlap = 0.0;     // fraction of the source's points with a match within max_distance
+  double rms = 0.0;         // RMS point-to-plane distance of those matches (metres)
+};
+
+struct RegistrationResult {
+  std::vector<Pose3> world_from_scan;  // input order; [0] is identity
+  std::vector<PairResidual> pairs;
+  // The table axis estimated from the final poses (world frame, direction of table +z).
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  // Per scan: its measured turn about that axis (degrees, = angle_0 - angle_i when nominal).
+  std::vector<double> turn_deg;
+  std::vector<double> offsets_deg;                 // per scan: offset chosen against its predecessor
+  MultiViewReport multiview;
+  double seconds = 0.0;
+};
+
+// scans and angles_deg (table angle of each scan) are parallel. Throws er::Error on bad input.
+RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
+                                 const std::vector<double>& angles_deg,
+                                 const RegistrationOptions& options);
+
+// Residuals of every ordered scan pair that overlaps (overlap >= min_overlap) under the given
+// poses: the source thinned to `voxel` (0 = every point) against the target's full resolution,
+// point-to-plane, matches within max_distance. For reports and for
+// comparing pose sets (ours against a lab's).
+std::vector<PairResidual> EvaluatePairs(const std::vector<ScanCloud>& scans,
+                                        const std::vector<Pose3>& world_from_scan, double voxel,
+                                        double max_distance, double min_overlap = 0.05);
+
+// Rotation angle (degrees) of a relative pose, and its translation length.
+double RotationAngleDeg(const Pose3& pose);
+
+}  // namespace er

@@ -1,0 +1,195 @@
+#include "host/synth/render_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "host/cells/parallel.h"
+#include "host/cells/ycrcb.h"
+
+namespace er {
+
+bool CapturedPoseCoefficients::Row(const SynthModel& m, std::size_t cell, std::vector<float>& g,
+                                   bool& approximate) const {
+  const ModelCell& c = m.model.cells[cell];
+  const int k = c.basis.k();
+  if (c.poses.empty()) return false;
+  std::size_t row = c.poses.size();
+  for (std::size_t r = 0; r < c.poses.size(); ++r)
+    if (c.poses[r] == pose_) row = r;
+  approximate = row == c.poses.size();
+  if (approximate) {
+    const double want = m.meta.poses.at(pose_).table_angle_deg;
+    double best = 1e30;
+    for (std::size_t r = 0; r < c.poses.size(); ++r) {
+      double d = std::fmod(std::abs(m.meta.poses.at(c.poses[r]).table_angle_deg - want), 360.0);
+      d = std::min(d, 360.0 - d);
+      if (d < best) best = d, row = r;
+    }
+  }
+  g.resize(k);
+  for (int i = 0; i < k; ++i) g[i] = c.basis.G(static_cast<Eigen::Index>(row), i);
+  return true;
+}
+
+namespace {
+
+float SrgbToLinear(float v) {
+  v /= 255.0f;
+  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+float LinearToSrgb(float v) {
+  v = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+  return 255.0f * v;
+}
+
+}  // namespace
+
+SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const Intrinsics& K,
+                      const CoefficientSource& coefficients, const RenderOptions& options) {
+  const int threads = options.threads;
+  const int W = K.width, H = K.height;
+  const std::size_t P = static_cast<std::size_t>(W) * H;
+  SynthImage out;
+  out.rgb.width = W;
+  out.rgb.height = H;
+  out.rgb.data.assign(P * 3, 0);
+  out.alpha.assign(P, 0);
+  out.source.assign(P, kPixelBackground);
+
+  // 1. Which triangle, where, for every pixel.
+  std::vector<std::int32_t> face(P, -1);
+  std::vector<float> bary(P * 2, 0.0f);
+  const Eigen::Matrix3d world_from_cam = cam_from_world.linear().transpose();
+  const Eigen::Vector3f C = cam_from_world.inverse().translation().cast<float>();
+  ParallelFor(static_cast<std::size_t>(H), threads, 4, [&](std::size_t y, int) {
+    for (int x = 0; x < W; ++x) {
+      const Eigen::Vector3f d =
+          (world_from_cam * K.Unproject(x + 0.5, static_cast<double>(y) + 0.5)).normalized().cast<float>();
+      const RayHit h = m.caster->Intersect(C, d, 0.0f, std::numeric_limits<float>::infinity());
+      if (!h.hit) continue;
+      const std::size_t p = y * W + x;
+      face[p] = h.face;
+      bary[2 * p] = h.b1;
+      bary[2 * p + 1] = h.b2;
+    }
+  });
+
+  // 1b. Silhouette pixels: sub-pixel rays.
+  const int ss = std::max(1, options.edge_supersample);
+  std::vector<std::size_t> edge_pixels;
+  if (ss > 1) {
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const bool hit = face[static_cast<std::size_t>(y) * W + x] >= 0;
+        bool edge = false;
+        for (int dy = -1; dy <= 1 && !edge; ++dy)
+          for (int dx = -1; dx <= 1 && !edge; ++dx) {
+            const int xx = x + dx, yy = y + dy;
+            if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
+            edge = (face[static_cast<std::size_t>(yy) * W + xx] >= 0) != hit;
+          }
+        if (edge) edge_pixels.push_back(static_cast<std::size_t>(y) * W + x);
+      }
+  }
+  const std::size_t S2 = static_cast<std::size_t>(ss) * ss;
+  std::vector<std::int32_t> sub_face(edge_pixels.size() * S2, -1);
+  std::vector<float> sub_bary(edge_pixels.size() * S2 * 2, 0.0f);
+  ParallelFor(edge_pixels.size(), threads, 64, [&](std::size_t e, int) {
+    const std::size_t p = edge_pixels[e];
+    const double x = static_cast<double>(p % W), y = static_cast<double>(p / W);
+    for (int sy = 0; sy < ss; ++sy)
+      for (int sx = 0; sx < ss; ++sx) {
+        const Eigen::Vector3f d =
+            (world_from_cam * K.Unproject(x + (sx + 0.5) / ss, y + (sy + 0.5) / ss)).normalized().cast<float>();
+        const RayHit h = m.caster->Intersect(C, d, 0.0f, std::numeric_limits<float>::infinity());
+        if (!h.hit) continue;
+        const std::size_t q = e * S2 + static_cast<std::size_t>(sy) * ss + sx;
+        sub_face[q] = h.face;
+        sub_bary[2 * q] = h.b1;
+        sub_bary[2 * q + 1] = h.b2;
+      }
+  });
+
+  // 2. The synthesised row of every cell in view (Eq. 15), once per cell.
+  const std::size_t cells = m.model.cells.size();
+  std::vector<std::uint8_t> need(cells, 0);
+  for (std::size_t p = 0; p < P; ++p)
+    if (face[p] >= 0 && m.cell_of_face[face[p]] >= 0) need[m.cell_of_face[face[p]]] = 1;
+  for (std::int32_t f : sub_face)
+    if (f >= 0 && m.cell_of_face[f] >= 0) need[m.cell_of_face[f]] = 1;
+  std::vector<std::size_t> offset(cells + 1, 0);
+  for (std::size_t c = 0; c < cells; ++c)
+    offset[c + 1] = offset[c] + (need[c] ? static_cast<std::size_t>(m.model.cells[c].basis.dims()) : 0);
+  std::vector<float> rows(offset[cells]);
+  std::vector<std::uint8_t> state(cells, 0);  // 0 none, 1 own, 2 approximate
+  ParallelFor(cells, threads, 256, [&](std::size_t c, int) {
+    if (!need[c]) return;
+    std::vector<float> g;
+    bool approx = false;
+    if (!coefficients.Row(m, c, g, approx)) return;
+    const CellBasis& b = m.model.cells[c].basis;
+    if (static_cast<int>(g.size()) != b.k()) throw Error("coefficient row of the wrong length");
+    SynthesizeRow(b, g, std::span<float>(rows.data() + offset[c], b.dims()));
+    state[c] = approx ? 2 : 1;
+  });
+
+  // 3. Texel lookup and colour.
+  // Colour (0..255 RGB) at a hit; false when the cell has no coefficients.
+  auto colour = [&](std::int32_t f, float b1, float b2, float rgb[3], std::uint8_t& source) {
+    const int c = m.cell_of_face[f];
+    if (c < 0 || state[c] == 0) {
+      source = kPixelNoCell;
+      rgb[0] = rgb[1] = rgb[2] = 0;
+      return;
+    }
+    source = state[c] == 1 ? kPixelOwnRow : kPixelApproxRow;
+    const CellLayout& L = m.layouts[c];
+    const float* r = rows.data() + offset[c];
+    const GridWeights wy = L.LumaWeights(b1, b2);
+    const GridWeights wc = L.ChromaWeights(b1, b2);
+    const int N = L.texels(), B = L.blocks();
+    float Y = 0, Cr = 0, Cb = 0;
+    for (int i = 0; i < wy.count; ++i) Y += wy.weight[i] * r[wy.index[i]];
+    for (int i = 0; i < wc.count; ++i) {
+      Cr += wc.weight[i] * r[N + wc.index[i]];
+      Cb += wc.weight[i] * r[N + B + wc.index[i]];
+    }
+    YCrCbToRgb(Y, Cr, Cb, rgb);
+    for (int k = 0; k < 3; ++k) rgb[k] = std::clamp(rgb[k], 0.0f, 255.0f);
+  };
+  ParallelFor(static_cast<std::size_t>(H), threads, 4, [&](std::size_t y, int) {
+    for (int x = 0; x < W; ++x) {
+      const std::size_t p = y * W + x;
+      if (face[p] < 0) continue;
+      out.alpha[p] = 255;
+      float rgb[3];
+      colour(face[p], bary[2 * p], bary[2 * p + 1], rgb, out.source[p]);
+      std::uint8_t* o = out.rgb.At(x, static_cast<int>(y));
+      for (int k = 0; k < 3; ++k) o[k] = static_cast<std::uint8_t>(std::lround(rgb[k]));
+    }
+  });
+  ParallelFor(edge_pixels.size(), threads, 64, [&](std::size_t e, int) {
+    const std::size_t p = edge_pixels[e];
+    float sum[3] = {0, 0, 0};
+    int hits = 0;
+    std::uint8_t source = kPixelBackground;
+    for (std::size_t q = e * S2; q < (e + 1) * S2; ++q) {
+      if (sub_face[q] < 0) continue;
+      float rgb[3];
+      std::uint8_t src = kPixelBackground;
+      colour(sub_face[q], sub_bary[2 * q], sub_bary[2 * q + 1], rgb, src);
+      source = std::max(source, src);
+      for (int k = 0; k < 3; ++k) sum[k] += SrgbToLinear(rgb[k]);
+      ++hits;
+    }
+    out.alpha[p] = static_cast<std::uint8_t>(std::lround(255.0 * hits / static_cast<double>(S2)));
+    out.source[p] = source;
+    std::uint8_t* o = out.rgb.At(static_cast<int>(p % W), static_cast<int>(p / W));
+    for (int k = 0; k < 3; ++k)
+      o[k] = static_cast<std::uint8_t>(std::lround(std::clamp(LinearToSrgb(sum[k] / static_cast<float>(S2)), 0.0f, 255.0f)));
+  });
+  return out;
+}
+
+}  // namespace er
