@@ -16,6 +16,19 @@ Eigen::Matrix3d Intrinsics::K() const {
   return k;
 }
 
+Intrinsics Intrinsics::Scaled(int new_width, int new_height) const {
+  Intrinsics k = *this;
+  const double sx = static_cast<double>(new_width) / width;
+  const double sy = static_cast<double>(new_height) / height;
+  k.fx *= sx;
+  k.cx *= sx;
+  k.fy *= sy;
+  k.cy *= sy;
+  k.width = new_width;
+  k.height = new_height;
+  return k;
+}
+
 nlohmann::json PoseToJson(const Pose3& pose) {
   nlohmann::json j = nlohmann::json::array();
   const Mat4 m = pose.matrix();

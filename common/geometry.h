@@ -36,6 +36,8 @@ struct Intrinsics {
   double cy = 240.0;
 
   Eigen::Matrix3d K() const;
+  // The same camera sampled at another resolution of the same field of view.
+  Intrinsics Scaled(int new_width, int new_height) const;
   // Pixel coordinates of a point in the camera frame (z > 0 assumed by the caller).
   Eigen::Vector2d Project(const Vec3& p_cam) const {
     return {fx * p_cam.x() / p_cam.z() + cx, fy * p_cam.y() / p_cam.z() + cy};

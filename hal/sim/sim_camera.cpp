@@ -13,16 +13,7 @@ constexpr Nanos kFramePeriodNs = kNsPerSec / 30;  // the sensor streams at 30 fp
 // The calibration's intrinsics for the configured size (scaled when the calibration was made
 // at another resolution of the same aspect).
 Intrinsics RenderIntrinsics(const RigConfig& config, int width, int height) {
-  Intrinsics k = config.calibration.camera;
-  if (k.width == width && k.height == height) return k;
-  const double sx = static_cast<double>(width) / k.width, sy = static_cast<double>(height) / k.height;
-  k.fx *= sx;
-  k.cx *= sx;
-  k.fy *= sy;
-  k.cy *= sy;
-  k.width = width;
-  k.height = height;
-  return k;
+  return config.calibration.camera.Scaled(width, height);
 }
 
 }  // namespace

@@ -8,17 +8,7 @@ constexpr Nanos kScanTimeNs = 200 * kNsPerMs;
 
 // The scanner's calibrated grid for the configured rows x cols.
 Intrinsics ScanGrid(const RigConfig& config) {
-  Intrinsics k = config.calibration.scanner;
-  const int cols = config.range_scanner.cols, rows = config.range_scanner.rows;
-  if (k.width == cols && k.height == rows) return k;
-  const double sx = static_cast<double>(cols) / k.width, sy = static_cast<double>(rows) / k.height;
-  k.fx *= sx;
-  k.cx *= sx;
-  k.fy *= sy;
-  k.cy *= sy;
-  k.width = cols;
-  k.height = rows;
-  return k;
+  return config.calibration.scanner.Scaled(config.range_scanner.cols, config.range_scanner.rows);
 }
 
 }  // namespace
