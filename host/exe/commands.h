@@ -15,6 +15,8 @@ int RunInfo(int argc, char** argv);
 int RunDemo(int argc, char** argv);
 int RunCompress(int argc, char** argv);
 int RunSynth(int argc, char** argv);
+int RunAlign(int argc, char** argv);
+int RunEvalAlign(int argc, char** argv);
 
 // CLI11's NonNegativeNumber / PositiveNumber print DBL_MAX in their message; these say what
 // they want.

@@ -23,6 +23,8 @@ const Command kCommands[] = {
     {"demo", &RunDemo, "run the simulated rig (rigd) against an in-process receiver"},
     {"compress", &RunCompress, "cells, per-cell eigenspace compression, model file and metrics"},
     {"synth", &RunSynth, "synthesise a captured pose from a model"},
+    {"align", &RunAlign, "align every colour frame to the model (mutual information)"},
+    {"eval-align", &RunEvalAlign, "score the alignment against a capture's ground truth"},
 };
 
 void Usage(std::FILE* out) {

@@ -1,0 +1,79 @@
+#pragma once
+// Options of the alignment stage (`etex align`, `etex eval-align`): which properties feed the
+// mutual information, how it is estimated, and how the pose search runs.
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace er {
+
+enum class AlignMode { kFrame, kRig };
+enum class AlignEstimator { kParzen, kHistogram };
+const char* AlignModeName(AlignMode m);            // "frame" | "rig"
+const char* AlignEstimatorName(AlignEstimator e);  // "parzen" | "histogram"
+bool ParseAlignMode(const std::string& s, AlignMode& out);
+bool ParseAlignEstimator(const std::string& s, AlignEstimator& out);
+
+struct AlignOptions {
+  AlignMode mode = AlignMode::kFrame;             // one 6-DoF search per frame, or one rig
+  AlignEstimator estimator = AlignEstimator::kParzen;
+  // Model properties u(x): the laser reflectance and/or the surface normal in the camera frame.
+  bool use_reflectance = true;
+  bool use_normal = true;
+  bool use_colour = false;            // image property v: RGB instead of intensity
+  // Pixels with every channel at or below this (0..1) are background, smoothed apart from the
+  // object (see AlignImage::SetSmoothing); negative: the image has no background to keep apart.
+  double background_level = 0.016;
+  double sharp_silhouette_px = 3;     // levels smoothed more than this blur the silhouette too
+
+  // EMMA (Parzen windows, stochastic gradient).
+  int samples_a = 250;                // N_A: points that build the densities (Eq. 3)
+  int samples_b = 250;                // N_B: points the entropies are averaged over (Eq. 4)
+  // Kernel standard deviations as fractions of the property's spread (its standard deviation over
+  // the visible surface at the start pose), so they fit any image exposure or reflectance range.
+  double kernel_v = 0.25;             // image intensity (or each colour channel)
+  double kernel_reflectance = 0.25;
+  double kernel_normal = 0.35;        // one isotropic width for the 3 normal components, absolute
+  // Coarse to fine: Gaussian image smoothing sigma (pixels) per level, with iterations per level.
+  std::vector<double> smoothing_px{8, 4, 2, 1};
+  std::vector<int> iterations{150, 150, 150, 200};
+  double step_px = 0.35;              // lambda at a level, in pixels per iteration per pixel of sigma
+  double step_decay = 0.5;            // lambda falls to this fraction over each level
+  double momentum = 0.8;              // gradient averaging (0: the paper's plain stochastic step)
+  double converged_px = 0.004;        // per-iteration drift (pixels/sigma) below which a level ends
+  int min_level_iterations = 40;      // a level runs at least this long before it may stop
+  double average_fraction = 0.4;      // the final pose averages the last part of the finest level
+
+  // Histogram estimator (the MeshLab-style ablation).
+  int histogram_bins = 64;            // per axis of the joint histogram (u = reflectance)
+  int histogram_samples = 6000;       // fixed surface points per level (visibility per level)
+  int nm_max_evals = 1600;            // Nelder-Mead evaluations per level
+  double nm_initial_px = 1.5;         // initial simplex size, pixels per pixel of sigma
+
+  // Rig mode: shared cam_from_table (6 DoF), optionally the table axis (tilt and offset, 4 DoF),
+  // plus one angle correction per frame.
+  bool rig_axis = false;
+  bool rig_angles = true;
+  int rig_samples = 100;              // N_A = N_B per frame per iteration
+  std::vector<int> rig_iterations{60, 60, 60, 100};
+  double rig_step_px = 0.35;          // as step_px, for the rig's parameters
+
+  // Visibility and refusals.
+  int pool_points = 60000;            // surface points drawn once (by area) to sample from
+  int min_visible = 60;               // fewer visible model points in an image: refuse it
+  double border_px = 2;               // points this close to the image border count as unseen
+  // Points seen more obliquely than this (cosine normal/ray) count as unseen: near the rim the
+  // mesh and the image's anti-aliasing disagree most, and keeping them biases the MI optimum
+  // (measured: the mean gradient at the true pose falls 3-4x at 0.3).
+  double min_facing = 0.3;
+  // Evaluation of MI before/after (fixed sample, finest smoothing).
+  int report_samples = 800;
+
+  unsigned seed = 1;                  // every random draw derives from it (and the frame's seq)
+  int threads = 1;                    // frames aligned at once (per-frame mode)
+
+  Status Check() const;
+};
+
+}  // namespace er

@@ -1,0 +1,78 @@
+#include "host/align/frame_sample.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "host/align/pose_param.h"
+
+namespace er {
+
+int ModelDims(const AlignOptions& o) { return (o.use_reflectance ? 1 : 0) + (o.use_normal ? 3 : 0); }
+
+void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3& cam_from_world,
+                 const AlignOptions& o, int params, const PointJacobian* jac, MiSample& out) {
+  const int du = ModelDims(o), dv = view.image->channels();
+  out.du = du;
+  out.dv = dv;
+  out.params = jac ? params : 0;
+  out.Clear();
+  out.u.reserve(idx.size() * du);
+  out.v.reserve(idx.size() * dv);
+  const Mat3 r = cam_from_world.linear();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> dp(3, std::max(params, 1));
+  float v[3], gx[3], gy[3];
+  for (int i : idx) {
+    const SurfacePoint& s = view.pool->points()[i];
+    const Vec3 pw = s.p.cast<double>();
+    const Vec3 pc = cam_from_world * pw;
+    if (o.use_reflectance) out.u.push_back(s.reflectance);
+    if (o.use_normal) {
+      const Vec3 n = r * s.n.cast<double>();
+      for (int d = 0; d < 3; ++d) out.u.push_back(static_cast<float>(n[d]));
+    }
+    const Eigen::Vector2d px = view.k.Project(pc);
+    view.image->Sample(px.x(), px.y(), v, jac ? gx : nullptr, jac ? gy : nullptr);
+    for (int c = 0; c < dv; ++c) out.v.push_back(v[c]);
+    if (!jac) continue;
+    (*jac)(pw, pc, dp);
+    const Eigen::Matrix<double, 2, Eigen::Dynamic> jpx = ProjectionJacobian(pc, view.k) * dp;
+    for (int c = 0; c < dv; ++c)
+      for (int k = 0; k < params; ++k) out.dv_dp.push_back(static_cast<float>(gx[c] * jpx(0, k) + gy[c] * jpx(1, k)));
+  }
+}
+
+std::vector<double> ImageSpread(const FrameView& view, const Pose3& cam_from_world, const AlignOptions& o,
+                                int n, std::mt19937_64& rng) {
+  std::vector<int> idx;
+  view.pool->DrawVisible(cam_from_world, view.k, o.border_px, n, rng, idx, 20 * n);
+  const int dv = view.image->channels();
+  std::vector<double> sd(dv, 0.0);
+  MiSample s;
+  BuildSample(view, idx, cam_from_world, o, 0, nullptr, s);
+  const int m = static_cast<int>(idx.size());
+  for (int c = 0; c < dv; ++c) {
+    double mean = 0, var = 0;
+    for (int i = 0; i < m; ++i) mean += s.v[i * dv + c];
+    mean /= std::max(m, 1);
+    for (int i = 0; i < m; ++i) var += (s.v[i * dv + c] - mean) * (s.v[i * dv + c] - mean);
+    sd[c] = std::max(std::sqrt(var / std::max(m, 1)), 0.02);
+  }
+  return sd;
+}
+
+ParzenKernel MakeKernel(const SurfacePool& pool, const AlignOptions& o, const std::vector<double>& v_std) {
+  ParzenKernel k;
+  if (o.use_reflectance) {
+    const double s = o.kernel_reflectance * std::max(pool.reflectance_std(), 0.01);
+    k.inv_var_u.push_back(1.0 / (s * s));
+  }
+  if (o.use_normal)
+    for (int d = 0; d < 3; ++d) k.inv_var_u.push_back(1.0 / (o.kernel_normal * o.kernel_normal));
+  for (double sd : v_std) {
+    const double s = o.kernel_v * sd;
+    k.inv_var_v.push_back(1.0 / (s * s));
+  }
+  return k;
+}
+
+}  // namespace er

@@ -1,0 +1,128 @@
+// etex align DATASET --mesh M --out poses.json [--json] [--mode frame|rig] [--estimator parzen|histogram]
+#include <cstdio>
+#include <filesystem>
+
+#include "common/dataset.h"
+#include "common/mesh.h"
+#include "common/poses.h"
+#include "host/align/align_stage.h"
+#include "host/exe/commands.h"
+
+namespace er {
+
+// The alignment options both `etex align` and `etex eval-align` take (eval_align.cpp uses it).
+void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::string& estimator) {
+  app.add_option("--mode", mode, "frame: one 6-DoF search per frame; rig: one camera and table for all")
+      ->check(CLI::IsMember({"frame", "rig"}))
+      ->capture_default_str();
+  app.add_option("--estimator", estimator,
+                 "parzen: EMMA (Parzen windows, stochastic gradient); histogram: joint histogram + Nelder-Mead")
+      ->check(CLI::IsMember({"parzen", "histogram"}))
+      ->capture_default_str();
+  app.add_flag("--reflectance,!--no-reflectance", o.use_reflectance, "use the laser reflectance as a model property")
+      ->capture_default_str();
+  app.add_flag("--normal,!--no-normal", o.use_normal, "use the surface normal as a model property")
+      ->capture_default_str();
+  app.add_flag("--colour", o.use_colour, "image property: RGB instead of intensity (parzen only)");
+  app.add_option("--samples", o.samples_a, "N_A = N_B: points per sample (parzen, per frame)")
+      ->check(CLI::Range(8, 20000))
+      ->capture_default_str();
+  app.add_option("--rig-samples", o.rig_samples, "N_A = N_B per frame per rig iteration")
+      ->check(CLI::Range(8, 20000))
+      ->capture_default_str();
+  app.add_option("--smoothing", o.smoothing_px, "image smoothing sigma (pixels) per level, coarse to fine")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--iterations", o.iterations, "gradient steps per level (frame mode)")->delimiter(',')->capture_default_str();
+  app.add_option("--rig-iterations", o.rig_iterations, "gradient steps per level (rig mode)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--min-facing", o.min_facing, "cosine below which oblique model points are left out")
+      ->capture_default_str();
+  app.add_option("--background", o.background_level, "background level 0..1 (negative: no background)")
+      ->capture_default_str();
+  app.add_option("--sharp-silhouette", o.sharp_silhouette_px, "levels smoothed up to this keep the silhouette sharp")
+      ->capture_default_str();
+  app.add_flag("--rig-axis", o.rig_axis, "rig mode: also solve for the table axis (tilt and offset)");
+  app.add_option("--bins", o.histogram_bins, "histogram estimator: bins per axis")
+      ->check(CLI::Range(8, 256))
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
+  app.add_option("--threads", o.threads, "frames aligned at once (frame mode)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+}
+
+// Applies the parsed --mode / --estimator strings and the sample count pairing.
+void FinishAlignCliOptions(AlignOptions& o, const std::string& mode, const std::string& estimator) {
+  ParseAlignMode(mode, o.mode);
+  ParseAlignEstimator(estimator, o.estimator);
+  o.samples_b = o.samples_a;
+}
+
+int RunAlign(int argc, char** argv) {
+  std::string dir, mesh_path, out_path, log_level = "warn";
+  std::string mode = "frame", estimator = "parzen";
+  bool json = false;
+  AlignOptions o;
+  CLI::App app{"Align every colour frame of a capture to the model by maximising mutual information "
+               "(Viola-Wells EMMA): initial poses from the tagged table angles and the calibration recorded "
+               "with the capture; writes cam_from_world, intrinsics, MI before/after, iterations and seconds "
+               "per frame.",
+               "etex align"};
+  app.add_option("dataset", dir, "the capture folder")->required();
+  app.add_option("--mesh", mesh_path, "the model: PLY with per-vertex normals and reflectance")->required();
+  app.add_option("--out", out_path, "the poses JSON to write")->required();
+  app.add_flag("--json", json, "print a JSON summary on stdout");
+  AddAlignCliOptions(app, o, mode, estimator);
+  AddLogLevel(app, log_level);
+  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
+  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  FinishAlignCliOptions(o, mode, estimator);
+  ThrowIfError(o.Check());
+
+  Dataset ds;
+  if (Status s = OpenDataset(dir, ds, false); !s.ok()) {
+    std::fprintf(stderr, "etex align: %s\n", s.message().c_str());
+    return kExitUsage;
+  }
+  TriMesh mesh;
+  if (Status s = ReadMeshPly(mesh_path, mesh); !s.ok()) {
+    std::fprintf(stderr, "etex align: %s\n", s.message().c_str());
+    return kExitUsage;
+  }
+  const AlignModel model(std::move(mesh), o, mesh_path);
+  const PosesFile poses = AlignDataset(ds, model, o, mesh_path);
+  const std::filesystem::path parent = std::filesystem::path(out_path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  ThrowIfError(WritePoses(out_path, poses));
+
+  const nlohmann::json& a = poses.extra["alignment"];
+  double seconds = 0, gain = 0;
+  int converged = 0;
+  for (const nlohmann::json& f : a["frames"]) {
+    seconds += f["seconds"].get<double>();
+    gain += f["mi_after"].get<double>() - f["mi_before"].get<double>();
+    converged += f["converged"].get<bool>() ? 1 : 0;
+  }
+  const std::size_t n = poses.frames.size();
+  if (json) {
+    std::printf("%s\n", nlohmann::json({{"out", out_path},
+                                        {"mode", a["mode"]},
+                                        {"estimator", a["estimator"]},
+                                        {"frames", n},
+                                        {"converged", converged},
+                                        {"mean_mi_gain", gain / n},
+                                        {"seconds_per_frame", seconds / n}})
+                            .dump(2)
+                            .c_str());
+  } else {
+    std::printf("aligned %zu colour frames (%s mode, %s estimator): mean MI gain %.4f nats, %d converged, "
+                "%.2f s per frame\nposes: %s\n",
+                n, a["mode"].get<std::string>().c_str(), a["estimator"].get<std::string>().c_str(), gain / n,
+                converged, seconds / n, out_path.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace er
