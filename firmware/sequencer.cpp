@@ -16,6 +16,20 @@ auto& L() {
 
 Status AbortedStatus() { return {Code::kAborted, "abort requested"}; }
 
+// The fields every frame of a table stop shares, whichever device captured it.
+FrameTag StopTag(Pass pass, int step, double commanded_deg, double measured_deg, Nanos capture_ns,
+                 Nanos settled_ns, const std::string& device) {
+  FrameTag tag;
+  tag.pass = pass;
+  tag.step_index = step;
+  tag.commanded_angle_deg = commanded_deg;
+  tag.measured_angle_deg = measured_deg;
+  tag.capture_ns = capture_ns;
+  tag.settled_ns = settled_ns;
+  tag.device = device;
+  return tag;
+}
+
 }  // namespace
 
 const char* ScanStateName(ScanState s) {
@@ -215,17 +229,11 @@ Status Sequencer::RangePass(const PassConfig& pass, SessionRecorder& rec) {
     SetState(ScanState::kCapturing);
     hal::RangeCapture cap;
     ER_RETURN_IF_ERROR(dev_.range_scanner->Scan(cap).Prefixed("range scan"));
-    FrameTag tag;
-    tag.pass = Pass::kRange;
+    FrameTag tag = StopTag(Pass::kRange, i, angle, dev_.turntable->MeasuredAngle(),
+                           cap.capture_ns, settled, dev_.range_scanner->Name());
     tag.light_id = -1;
     tag.laser_on = true;
-    tag.step_index = i;
-    tag.commanded_angle_deg = angle;
-    tag.measured_angle_deg = dev_.turntable->MeasuredAngle();
-    tag.capture_ns = cap.capture_ns;
-    tag.settled_ns = settled;
     tag.exposure_us = cap.exposure_us;
-    tag.device = dev_.range_scanner->Name();
     tag.pixel_format = "PLY";
     tag.width = cap.scan.cols;
     tag.height = cap.scan.rows;
@@ -307,19 +315,13 @@ Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id,
                              " RGB24 frame"};
       break;
     }
-    FrameTag tag;
-    tag.pass = kind;
+    FrameTag tag = StopTag(kind, i, angle, dev_.turntable->MeasuredAngle(),
+                           frame.exposure_start_ns, settled, dev_.camera->Name());
     tag.light_id = light_id;
     tag.laser_on = false;
-    tag.step_index = i;
-    tag.commanded_angle_deg = angle;
-    tag.measured_angle_deg = dev_.turntable->MeasuredAngle();
-    tag.capture_ns = frame.exposure_start_ns;
-    tag.settled_ns = settled;
     tag.exposure_us = frame.exposure_us;
     tag.gain = frame.gain;
     tag.white_balance = frame.white_balance;
-    tag.device = dev_.camera->Name();
     tag.pixel_format = frame.pixel_format;
     tag.width = frame.width;
     tag.height = frame.height;
