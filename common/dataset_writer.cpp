@@ -334,6 +334,8 @@ Status DatasetWriter::StoreEnd(Session& s, const Message& m, std::uint64_t seq, 
                         {"frames", json::Field(m.tag, "frames").is_object() ? json::Field(m.tag, "frames") : nlohmann::json::object()}};
   if (auto it = m.tag.find("messages"); it != m.tag.end() && it->is_number_unsigned())
     end["messages"] = *it;
+  if (auto it = m.tag.find("missed_steps"); it != m.tag.end() && it->is_number_integer())
+    end["missed_steps"] = *it;  // steps the rig's table lost and corrected at the index
   ER_RETURN_IF_ERROR(MakeDirs(s.dir));
   // A bad truth file must not stop the session from ending (the rig would resend the end
   // forever): it is logged and recorded instead.

@@ -54,6 +54,12 @@ void ReadTurntable(JsonReader& r, TurntableConfig& t) {
   t.homing = r.Bool("homing", t.homing);
   t.settle_ms = r.Number("settle_ms", t.settle_ms, 0, 60000);
   t.timeout_ms = r.Number("timeout_ms", t.timeout_ms, 1, 3.6e6);
+  t.index_tolerance_deg = r.Number("index_tolerance_deg", t.index_tolerance_deg, 1e-6, 10);
+  r.Object("grbl", [&](JsonReader& gr) {
+    t.grbl.reply_timeout_ms = gr.Number("reply_timeout_ms", t.grbl.reply_timeout_ms, 1, 600000);
+    t.grbl.retries = static_cast<int>(gr.Integer("retries", t.grbl.retries, 0, 100));
+    t.grbl.poll_ms = gr.Number("poll_ms", t.grbl.poll_ms, 1, 60000);
+  });
 }
 
 void ReadCamera(JsonReader& r, CameraConfig& c) {
@@ -68,6 +74,8 @@ void ReadCamera(JsonReader& r, CameraConfig& c) {
   for (double g : c.white_balance)
     if (g <= 0) r.Fail("white_balance", "gains must be positive");
   c.timeout_ms = r.Number("timeout_ms", c.timeout_ms, 1, 600000);
+  c.buffers = static_cast<int>(r.Integer("buffers", c.buffers, 2, 32));
+  c.strict_controls = r.Bool("strict_controls", c.strict_controls);
   if (c.backend != "sim" && c.device.empty()) r.Fail("device", "required for backend " + c.backend);
 }
 
@@ -76,6 +84,9 @@ void ReadScanner(JsonReader& r, RangeScannerConfig& s) {
   s.rows = static_cast<int>(r.Integer("rows", s.rows, 1, 8192));
   s.cols = static_cast<int>(r.Integer("cols", s.cols, 1, 8192));
   s.laser_line = r.String("laser_line", s.laser_line);
+  s.stripe = r.Enum("stripe", s.stripe, {"vertical", "horizontal"});
+  s.peak_threshold = r.Number("peak_threshold", s.peak_threshold, 1, 255);
+  s.peak_window = static_cast<int>(r.Integer("peak_window", s.peak_window, 1, 64));
 }
 
 void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
@@ -97,6 +108,13 @@ void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
   s.range_noise_m = r.Number("range_noise_m", s.range_noise_m, 0, 0.1);
   s.miss_step_every = static_cast<int>(r.Integer("miss_step_every", s.miss_step_every, 0, 1 << 30));
   s.backlash_deg = r.Number("backlash_deg", s.backlash_deg, 0, 10);
+  s.eccentricity_deg = r.Number("eccentricity_deg", s.eccentricity_deg, 0, 10);
+  r.Object("calibration_error", [&](JsonReader& cr) {
+    SimConfig::CalibrationError& e = s.calibration_error;
+    e.rotation_deg = cr.Number("rotation_deg", e.rotation_deg, 0, 90);
+    e.translation_frac = cr.Number("translation_frac", e.translation_frac, 0, 1);
+    e.seed = static_cast<std::uint64_t>(cr.Integer("seed", static_cast<long long>(e.seed), 0));
+  });
   if (r.Has("true_cam_from_table")) {
     Pose3 pose;
     ReadPose(r, "true_cam_from_table", pose, p, false);
@@ -164,6 +182,8 @@ void CrossCheck(const RigConfig& c, Problems& p) {
     }
   }
   if (!c.profiles.count("default")) p.Add("$.profiles", "needs a \"default\" profile");
+  if (c.range_scanner.backend == "line-laser" && c.calibration.laser_plane_cam.size() != 4)
+    p.Add("$.calibration.laser.plane_cam", "required for range_scanner.backend \"line-laser\"");
   if (c.calibration.camera.width != c.camera.width ||
       c.calibration.camera.height != c.camera.height)
     p.Add("$.calibration.camera", "size differs from $.camera width/height");
@@ -172,10 +192,12 @@ void CrossCheck(const RigConfig& c, Problems& p) {
 }  // namespace
 
 nlohmann::json CalibrationConfig::ToJson() const {
-  return {{"camera", {{"intrinsics", IntrinsicsToJson(camera)},
-                      {"cam_from_table", PoseToJson(cam_from_table)}}},
-          {"scanner", {{"intrinsics", IntrinsicsToJson(scanner)},
-                       {"scanner_from_table", PoseToJson(scanner_from_table)}}}};
+  nlohmann::json j = {{"camera", {{"intrinsics", IntrinsicsToJson(camera)},
+                                  {"cam_from_table", PoseToJson(cam_from_table)}}},
+                      {"scanner", {{"intrinsics", IntrinsicsToJson(scanner)},
+                                   {"scanner_from_table", PoseToJson(scanner_from_table)}}}};
+  if (!laser_plane_cam.empty()) j["laser"] = {{"plane_cam", laser_plane_cam}};
+  return j;
 }
 
 Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string& source_name) {
@@ -212,6 +234,12 @@ Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string
       sr.Object("intrinsics", [&](JsonReader& kr) { ReadIntrinsics(kr, c.calibration.scanner); }, true);
       ReadPose(sr, "scanner_from_table", c.calibration.scanner_from_table, p, true);
     }, true);
+    r.Object("laser", [&](JsonReader& lr) {
+      std::vector<double>& plane = c.calibration.laser_plane_cam;
+      plane = lr.Numbers("plane_cam", plane, 4, true);
+      if (plane.size() == 4 && plane[0] * plane[0] + plane[1] * plane[1] + plane[2] * plane[2] < 1e-12)
+        lr.Fail("plane_cam", "the plane normal [nx, ny, nz] must not be zero");
+    });
   }, true);
   root.ObjectMap("profiles", [&](const std::string& name, JsonReader& r) {
     ProfileConfig prof;

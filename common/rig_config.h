@@ -47,6 +47,16 @@ struct TurntableConfig {
   // both
   double settle_ms = 150.0;         // wait after the last step before the table counts as settled
   double timeout_ms = 30000.0;      // a move that takes longer is a fault
+  // stepper: an index edge further than this from where the step count puts it means lost steps
+  // (the count is then corrected to the index)
+  double index_tolerance_deg = 0.05;
+  // grbl: link timing (the "grbl" object of the turntable section)
+  struct Grbl {
+    double reply_timeout_ms = 1000.0; // a reply (ok, error, status) later than this counts as lost
+    int retries = 3;                  // resends of one exchange before the board counts as gone
+    double poll_ms = 50.0;            // status query period while the table moves
+  };
+  Grbl grbl;
 };
 
 struct CameraConfig {
@@ -59,6 +69,10 @@ struct CameraConfig {
   double gain = 1.0;
   std::vector<double> white_balance{1.0, 1.0, 1.0};  // R, G, B gains, fixed for a pass
   double timeout_ms = 2000.0;       // a frame not delivered by then restarts the camera
+  int buffers = 4;                  // v4l2/libcamera: frame buffers the driver streams into
+  // v4l2/libcamera: a control the device lacks or cannot reach (exposure, gain, white balance)
+  // is an error instead of a logged note
+  bool strict_controls = false;
 };
 
 struct RangeScannerConfig {
@@ -66,6 +80,11 @@ struct RangeScannerConfig {
   int rows = 240;                   // grid rows of one range image
   int cols = 320;                   // grid columns
   std::string laser_line = "laser"; // the laser the scanner switches
+  // line-laser: "vertical" (the stripe runs down the image: one peak per image row) or
+  // "horizontal" (one peak per image column)
+  std::string stripe = "vertical";
+  double peak_threshold = 20.0;     // line-laser: least on-minus-off difference (0-255) of a peak
+  int peak_window = 3;              // line-laser: pixels either side of the maximum in the centroid
 };
 
 struct LightConfig {
@@ -84,6 +103,9 @@ struct CalibrationConfig {
   Pose3 cam_from_table = Pose3::Identity();
   Intrinsics scanner;               // the range scanner's sampling grid as a pinhole
   Pose3 scanner_from_table = Pose3::Identity();
+  // The line laser's light plane in the camera frame, [nx, ny, nz, d] with n.X + d = 0 (metres);
+  // empty when the rig has no line-laser scanner.
+  std::vector<double> laser_plane_cam;
   nlohmann::json ToJson() const;
 };
 
@@ -126,7 +148,20 @@ struct SimConfig {
   int supersample = 2;              // rays per pixel along each axis
   double range_noise_m = 0.0002;    // range noise sigma at 1 m; grows with range squared
   int miss_step_every = 0;          // the table loses one step every N pulses (0: never)
+  // Mechanical errors default to a perfect rig; rig-config/sim.json (the demo rig) sets realistic ones.
   double backlash_deg = 0.0;        // table angle error that follows the direction of motion
+  // Amplitude (degrees) of the table's once-per-turn run-out: true = a + e sin(a), so every
+  // colour frame's tagged angle is off its true one by up to this much.
+  double eccentricity_deg = 0.0;
+  // How far the camera's recorded calibration is off, as a real rig's is: the camera renders with
+  // cam_from_table = error * calibration (see hal/sim/sim_calibration.h) unless
+  // true_cam_from_table says otherwise.
+  struct CalibrationError {
+    double rotation_deg = 0.0;        // angle of the error rotation (about the camera centre)
+    double translation_frac = 0.0;    // error translation, fraction of the camera-to-table distance
+    std::uint64_t seed = 7;           // draws the rotation axis and the translation direction
+  };
+  CalibrationError calibration_error;
   // The true poses when they differ from the calibration above (as a real rig's do).
   std::optional<Pose3> true_cam_from_table;
   std::optional<Pose3> true_scanner_from_table;

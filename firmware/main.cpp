@@ -2,6 +2,7 @@
 // the spool to the host, and runs scan profiles on --scan or on button presses until a signal.
 #include <pthread.h>
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <atomic>
 #include <chrono>
@@ -19,8 +20,11 @@
 #include "common/clock.h"
 #include "common/log.h"
 #include "common/rig_config.h"
+#include "firmware/preflight.h"
+#include "firmware/sd_notifier.h"
 #include "firmware/sequencer.h"
 #include "firmware/spool.h"
+#include "firmware/status_led.h"
 #include "firmware/uplink.h"
 #include "hal/rig_devices.h"
 
@@ -33,6 +37,7 @@ struct Args {
   std::string config = "rig-config/sim.json";
   std::string scan;
   bool check_config = false;
+  bool preflight = false;
   std::string host;
   int port = 0;
   std::string spool;
@@ -98,6 +103,12 @@ int Run(const Args& args, const sigset_t& signals) {
               << "' (profiles: " << have << ")\n";
     return kExitBadConfig;
   }
+  if (args.preflight) {
+    er::PreflightOptions options;
+    if (!args.scan.empty()) options.profile = args.scan;
+    er::RealClock clock;
+    return er::PrintPreflight(er::RunPreflight(config, options, clock), std::cout);
+  }
   if (args.check_config) {
     std::cout << "rigd: " << args.config << ": config ok (rig '" << config.name << "', "
               << config.profiles.size() << " profiles)\n";
@@ -134,6 +145,15 @@ int Run(const Args& args, const sigset_t& signals) {
   }
   log->info("rig '{}' ready; uplink to {}:{}, spool {}, {} clock", config.name,
             config.uplink.host, config.uplink.port, config.uplink.spool_dir, args.clock);
+  // The LED blinks in real time whatever the devices' clock (a person watches it).
+  std::unique_ptr<er::StatusLed> led;
+  if (devices.status_led) {
+    led = std::make_unique<er::StatusLed>(*devices.status_led, real_clock);
+    led->SetMode(er::LedMode::kIdle);
+    led->StartThread();
+  }
+  er::SdNotifier notifier;
+  notifier.Ready(args.scan.empty() ? "idle" : "scanning '" + args.scan + "'");
 
   std::atomic<bool> abort{false};
   std::atomic<bool> scanning{false};
@@ -145,6 +165,11 @@ int Run(const Args& args, const sigset_t& signals) {
     scanning = true;
     worker = std::thread([&, profile] {
       er::Sequencer seq(config, devices, device_clock, *spool, [&] { uplink.Notify(); }, abort);
+      seq.SetStateObserver([&, profile](er::ScanState st) {
+        if (led) led->SetMode(er::LedModeFor(st));
+        if (er::LedModeFor(st) != er::LedMode::kScanning || st == er::ScanState::kHoming)
+          notifier.Status(std::string(er::ScanStateName(st)) + " (profile '" + profile + "')");
+      });
       er::ScanResult r = seq.Run(profile);
       std::lock_guard<std::mutex> lock(signal_watcher.mu);
       last = r;
@@ -173,7 +198,9 @@ int Run(const Args& args, const sigset_t& signals) {
 
   // The event loop: button presses, signals, the end of a --scan run.
   for (;;) {
+    notifier.KeepAlive();
     if (signal_watcher.stop) {
+      notifier.Stopping();
       if (scanning) request_abort();
       break;
     }
@@ -216,6 +243,7 @@ int Run(const Args& args, const sigset_t& signals) {
                             std::chrono::milliseconds(static_cast<long long>(args.drain_timeout_s * 1000));
       while (!signal_watcher.stop && std::chrono::steady_clock::now() < deadline &&
              !uplink.WaitDrained(100)) {
+        notifier.KeepAlive();
       }
     }
     std::cout << "rigd: " << last->Summary() << "; spool pending " << spool->PendingCount()
@@ -224,6 +252,9 @@ int Run(const Args& args, const sigset_t& signals) {
     rc = kExitFault;
   }
   uplink.Stop();
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0)
+    log->info("peak RSS {:.1f} MB", static_cast<double>(usage.ru_maxrss) / 1024.0);
   return rc;
 }
 
@@ -251,6 +282,10 @@ int main(int argc, char** argv) {
                  "acknowledge everything, then exit");
   app.add_flag("--check-config", args.check_config,
                "validate the config (and --scan's profile) and exit: 0 ok, 2 bad");
+  app.add_flag("--preflight", args.preflight,
+               "open every configured device, check the camera's format and size and the "
+               "spool's room for the scan (--scan's profile, else default); one line per check; "
+               "exit 0 all ok, 1 a check failed, 2 bad config");
   app.add_option("--host", args.host, "host to stream to (overrides uplink.host)");
   app.add_option("--port", args.port, "TCP port of the host (overrides uplink.port)")
       ->check(CLI::Range(1, 65535));

@@ -68,9 +68,11 @@ std::string ScanResult::Summary() const {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "session %s %s: range %d, colour %d, calibration %d frames; %d stale frames "
-                "discarded; %d camera restarts; %llu messages spooled",
+                "discarded; %d camera restarts; %lld missed steps corrected; %llu messages "
+                "spooled",
                 session_id.c_str(), status, frames.range, frames.colour, frames.calibration,
-                discarded_frames, camera_restarts, static_cast<unsigned long long>(messages));
+                discarded_frames, camera_restarts, missed_steps,
+                static_cast<unsigned long long>(messages));
   std::string s = buf;
   if (!reason.empty()) s += " (" + reason + ")";
   return s;
@@ -95,6 +97,7 @@ void Sequencer::SetState(ScanState s) {
                         s == ScanState::kCapturing;
   L()->log(per_stop ? spdlog::level::debug : spdlog::level::info, "state: {} -> {}",
            ScanStateName(old), ScanStateName(s));
+  if (on_state_) on_state_(s);
 }
 
 ScanResult Sequencer::Run(const std::string& profile_name) {
@@ -118,7 +121,7 @@ ScanResult Sequencer::Run(const std::string& profile_name) {
   result.session_id = rec.session_id();
   L()->info("session {}: profile '{}', {} pass(es)", rec.session_id(), profile_name,
             pit->second.passes.size());
-  if (dev_.status_led) (void)dev_.status_led->Set(true);
+  const long long missed_before = dev_.turntable->MissedSteps();
 
   s = rec.Begin(config_, profile_name, pit->second);
   if (s.ok()) s = RunPasses(pit->second, rec, result);
@@ -127,6 +130,10 @@ ScanResult Sequencer::Run(const std::string& profile_name) {
                           : s.code() == Code::kAborted ? ScanState::kAborted
                                                         : ScanState::kFault;
   SafeState(final_state != ScanState::kDone);
+  result.missed_steps = dev_.turntable->MissedSteps() - missed_before;
+  if (result.missed_steps > 0)
+    L()->warn("the table lost {} steps this scan; each was found at the index and corrected",
+              result.missed_steps);
   if (!s.ok()) {
     result.reason = s.ToString();
     if (final_state == ScanState::kAborted)
@@ -149,14 +156,13 @@ ScanResult Sequencer::Run(const std::string& profile_name) {
     const char* status = final_state == ScanState::kDone      ? "complete"
                          : final_state == ScanState::kAborted ? "aborted"
                                                               : "fault";
-    Status es = rec.End(status, result.reason);
+    Status es = rec.End(status, result.reason, {{"missed_steps", result.missed_steps}});
     if (!es.ok()) {
       L()->error("session end not spooled: {}", es.ToString());
       final_state = ScanState::kFault;
       if (result.reason.empty()) result.reason = es.ToString();
     }
   }
-  if (dev_.status_led) (void)dev_.status_led->Set(false);
   SetState(final_state);
   result.state = final_state;
   result.frames = rec.frames();

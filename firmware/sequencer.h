@@ -33,6 +33,7 @@ struct ScanResult {
   FrameCounts frames;                  // spooled frames per pass
   int discarded_frames = 0;            // stale frames thrown away and captured again
   int camera_restarts = 0;
+  long long missed_steps = 0;          // steps the table lost, found at the index and corrected
   std::uint64_t messages = 0;          // messages spooled in the session, start and end included
 
   // rigd's exit code (protocol.md): 0 done, 1 fault, 3 aborted.
@@ -55,6 +56,8 @@ class Sequencer {
   ScanState state() const { return state_.load(); }
   // Called after each spooled frame with its tag (progress display; tests abort mid-scan).
   void SetFrameObserver(std::function<void(const FrameTag&)> fn) { on_frame_ = std::move(fn); }
+  // Called on every state change, in the sequencer's thread (the status LED follows it).
+  void SetStateObserver(std::function<void(ScanState)> fn) { on_state_ = std::move(fn); }
 
  private:
   void SetState(ScanState s);
@@ -82,6 +85,7 @@ class Sequencer {
   SequencerOptions options_;
   std::atomic<ScanState> state_{ScanState::kIdle};
   std::function<void(const FrameTag&)> on_frame_;
+  std::function<void(ScanState)> on_state_;
 };
 
 }  // namespace er

@@ -94,7 +94,8 @@ Status SessionRecorder::AddAttachment(const std::string& name,
   return Put(MessageType::kAttachment, tag, bytes);
 }
 
-Status SessionRecorder::End(const std::string& status, const std::string& reason) {
+Status SessionRecorder::End(const std::string& status, const std::string& reason,
+                            const nlohmann::json& extra) {
   nlohmann::json tag = {
       {"session_id", session_id_},
       {"seq", next_seq_},
@@ -103,6 +104,8 @@ Status SessionRecorder::End(const std::string& status, const std::string& reason
       {"frames",
        {{"range", frames_.range}, {"colour", frames_.colour}, {"calibration", frames_.calibration}}},
       {"messages", next_seq_ + 1}};
+  if (extra.is_object())
+    for (const auto& [k, v] : extra.items()) tag.emplace(k, v);
   return Put(MessageType::kSessionEnd, tag, {});
 }
 

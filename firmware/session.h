@@ -39,8 +39,10 @@ class SessionRecorder {
   // A frame: fills in tag.session_id, tag.seq and tag.payload_crc32c, then spools.
   Status AddFrame(FrameTag tag, std::span<const std::uint8_t> payload);
   Status AddAttachment(const std::string& name, std::span<const std::uint8_t> bytes);
-  // The session end; `status` is "complete", "aborted" or "fault".
-  Status End(const std::string& status, const std::string& reason);
+  // The session end; `status` is "complete", "aborted" or "fault". `extra` (an object) adds
+  // keys to the end tag (the scan's health counters, e.g. "missed_steps").
+  Status End(const std::string& status, const std::string& reason,
+             const nlohmann::json& extra = nlohmann::json::object());
 
   const std::string& session_id() const { return session_id_; }
   std::uint64_t messages() const { return next_seq_; }  // spooled so far

@@ -31,6 +31,31 @@ file(GLOB ER_HAL_GRBL_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/grbl/*.c
 add_library(er_hal_grbl ${ER_HAL_GRBL_SRC})
 target_link_libraries(er_hal_grbl PUBLIC er_common)
 
+# Camera backends. V4L2 needs only the kernel headers; MJPG frames are decoded with libjpeg when
+# it is there (Debian: libjpeg-dev). libcamera (Debian: libcamera-dev, 0.0.3 in bookworm) is built
+# when pkg-config finds it; without it the factory reports the backend as not built.
+find_package(JPEG)
+if(JPEG_FOUND)
+  target_link_libraries(er_hal_drivers PRIVATE JPEG::JPEG)
+  target_compile_definitions(er_hal_drivers PRIVATE ER_HAVE_JPEG=1)
+endif()
+file(GLOB ER_HAL_V4L2_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/v4l2/*.cpp)
+add_library(er_hal_v4l2 ${ER_HAL_V4L2_SRC})
+target_link_libraries(er_hal_v4l2 PUBLIC er_common er_hal_drivers)
+# The libcamera backend's decisions need no libcamera, so they are built (and tested) always.
+add_library(er_hal_libcamera_logic libcamera/libcamera_logic.cpp)
+target_link_libraries(er_hal_libcamera_logic PUBLIC er_common)
+pkg_check_modules(LIBCAMERA IMPORTED_TARGET libcamera)
+if(LIBCAMERA_FOUND)
+  add_library(er_hal_libcamera libcamera/libcamera_camera.cpp)
+  target_link_libraries(er_hal_libcamera PUBLIC er_common er_hal_drivers er_hal_libcamera_logic
+                        PRIVATE PkgConfig::LIBCAMERA)
+endif()
+
 add_library(er_hal rig_devices.cpp)
 target_link_libraries(er_hal PUBLIC er_common er_hal_drivers PRIVATE er_hal_sim
-                      er_hal_gpiod er_hal_serial er_hal_grbl)
+                      er_hal_gpiod er_hal_serial er_hal_grbl er_hal_v4l2 er_hal_libcamera_logic)
+if(LIBCAMERA_FOUND)
+  target_link_libraries(er_hal PRIVATE er_hal_libcamera)
+  target_compile_definitions(er_hal PRIVATE ER_HAVE_LIBCAMERA=1)
+endif()

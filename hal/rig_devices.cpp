@@ -5,14 +5,19 @@
 
 #include "hal/drivers/gpio_button.h"
 #include "hal/drivers/gpio_light.h"
+#include "hal/drivers/line_laser_scanner.h"
 #include "hal/drivers/stepper_turntable.h"
 #include "hal/gpiod/gpiod_line.h"
 #include "hal/grbl/grbl_turntable.h"
 #include "hal/serial/libserial_port.h"
+#ifdef ER_HAVE_LIBCAMERA
+#include "hal/libcamera/libcamera_camera.h"
+#endif
 #include "hal/sim/grbl_sim.h"
 #include "hal/sim/sim_camera.h"
 #include "hal/sim/sim_range_scanner.h"
 #include "hal/sim/sim_world.h"
+#include "hal/v4l2/v4l2_camera.h"
 
 namespace er::hal {
 namespace {
@@ -161,7 +166,9 @@ Status MakeGrbl(Context& c, std::unique_ptr<Turntable>& out) {
   std::unique_ptr<LibSerialPort> port;
   ER_RETURN_IF_ERROR(LibSerialPort::Open(path, so, port));
   GrblOptions go;
-  go.reply_timeout_ms = std::min(go.reply_timeout_ms, t.timeout_ms);
+  go.reply_timeout_ms = std::min(t.grbl.reply_timeout_ms, t.timeout_ms);
+  go.retries = t.grbl.retries;
+  go.poll_ms = t.grbl.poll_ms;
   auto table = std::make_unique<GrblTurntable>(t, go, std::move(port), c.clock);
   ER_RETURN_IF_ERROR(table->Open());
   out = std::move(table);
@@ -181,7 +188,16 @@ const std::map<std::string, Maker<Camera>>& CameraBackends() {
          ER_RETURN_IF_ERROR(c.Sim(w));
          out = std::make_unique<sim::SimCamera>(*w);
          return Status::Ok();
-       }}};
+       }},
+      {"v4l2", [](Context& c, std::unique_ptr<Camera>& out) {
+         return v4l2::V4l2Camera::Open(c.config.camera, out);
+       }},
+#ifdef ER_HAVE_LIBCAMERA
+      {"libcamera", [](Context& c, std::unique_ptr<Camera>& out) {
+         return libcam::LibcameraCamera::Open(c.config.camera, out);
+       }},
+#endif
+  };
   return table;
 }
 
@@ -191,6 +207,16 @@ const std::map<std::string, Maker<RangeScanner>>& ScannerBackends() {
          sim::SimWorld* w = nullptr;
          ER_RETURN_IF_ERROR(c.Sim(w));
          out = std::make_unique<sim::SimRangeScanner>(*w);
+         return Status::Ok();
+       }},
+      {"line-laser", [](Context& c, std::unique_ptr<RangeScanner>& out) {
+         // The colour camera is made first; RigDevices destroys the scanner before it.
+         if (!c.out.camera) return Status(Code::kInvalidArgument, "line-laser: the rig has no camera");
+         std::unique_ptr<DigitalOutput> laser;
+         ER_RETURN_IF_ERROR(OpenOutput(c, c.config.range_scanner.laser_line, laser));
+         const LineLaserOptions o = LineLaserOptions::FromConfig(c.config);
+         ER_RETURN_IF_ERROR(o.Check());
+         out = std::make_unique<LineLaserScanner>(o, *c.out.camera, std::move(laser), c.clock);
          return Status::Ok();
        }}};
   return table;
@@ -238,6 +264,49 @@ std::vector<Device*> RigDevices::AttachmentSources() {
 Status OpenRigDevices(const RigConfig& config, Clock& clock, RigDevices& out) {
   Context c{config, clock, out, nullptr};
   return Open(c);
+}
+
+std::vector<DeviceProbe> ProbeRigDevices(const RigConfig& config, Clock& clock, RigDevices& out) {
+  Context c{config, clock, out, nullptr};
+  std::vector<DeviceProbe> probes;
+  for (const auto& [key, line] : config.lines) {
+    Status s;
+    if (line.direction == "input") {
+      std::unique_ptr<DigitalInput> in;
+      s = OpenInput(c, key, in);
+    } else {
+      std::unique_ptr<DigitalOutput> o;
+      s = OpenOutput(c, key, o);
+    }
+    probes.push_back({"line " + key, "$.lines." + key, s});
+  }
+  const RigConfig& cfg = config;
+  probes.push_back({"turntable", "$.turntable",
+                    MakeFrom(TurntableBackends(), cfg.turntable.backend, "$.turntable", c,
+                             out.turntable)});
+  probes.push_back({"camera", "$.camera",
+                    MakeFrom(CameraBackends(), cfg.camera.backend, "$.camera", c, out.camera)});
+  probes.push_back({"range scanner", "$.range_scanner",
+                    MakeFrom(ScannerBackends(), cfg.range_scanner.backend, "$.range_scanner", c,
+                             out.range_scanner)});
+  for (std::size_t i = 0; i < cfg.lights.size(); ++i) {
+    const LightConfig& l = cfg.lights[i];
+    std::unique_ptr<DigitalOutput> line;
+    Status s = OpenOutput(c, l.line, line);
+    if (s.ok()) out.lights[l.id] = std::make_unique<GpioLight>(std::move(line), c.clock);
+    probes.push_back({"light " + std::to_string(l.id),
+                      "$.lights[" + std::to_string(i) + "]", s});
+  }
+  if (!cfg.button.line.empty()) {
+    std::unique_ptr<DigitalInput> line;
+    Status s = OpenInput(c, cfg.button.line, line);
+    if (s.ok()) out.button = std::make_unique<GpioButton>(cfg.button, std::move(line), c.clock);
+    probes.push_back({"button", "$.button", s});
+  }
+  if (!cfg.status_led_line.empty())
+    probes.push_back({"status LED", "$.status_led_line",
+                      OpenOutput(c, cfg.status_led_line, out.status_led)});
+  return probes;
 }
 
 Status OpenRigDevices(std::shared_ptr<sim::SimWorld> world, RigDevices& out) {

@@ -39,6 +39,15 @@ struct RigDevices {
 // Opens every configured device. Fails with the first device that cannot be opened, naming it
 // and the config key it came from.
 Status OpenRigDevices(const RigConfig& config, Clock& clock, RigDevices& out);
+// One result per configured device, for rigd --preflight.
+struct DeviceProbe {
+  std::string device;  // "line step", "turntable", "camera", "light 0", ...
+  std::string where;   // the config key it came from: "$.lines.step", "$.camera", ...
+  Status status;
+};
+// Opens every configured device on its own, so that each failure is reported and not only the
+// first. Each line is opened and released first; then the devices, which stay open in `out`.
+std::vector<DeviceProbe> ProbeRigDevices(const RigConfig& config, Clock& clock, RigDevices& out);
 // As above, with every "sim" device on a world the caller made (and its config and clock), so a
 // test can press the button, inject faults and read the truth.
 Status OpenRigDevices(std::shared_ptr<sim::SimWorld> world, RigDevices& out);

@@ -21,6 +21,9 @@ class Turntable : public Device {
   virtual double MeasuredAngle() const = 0;
   // Stops at once (abort): no further steps.
   virtual void Halt() = 0;
+  // Steps the table is known to have lost since it was opened (found by an index or encoder
+  // check, and corrected); 0 when it cannot tell.
+  virtual long long MissedSteps() const { return 0; }
 };
 
 }  // namespace er::hal

@@ -1,5 +1,7 @@
 #include "hal/drivers/stepper_turntable.h"
 
+#include <algorithm>
+
 #include <pthread.h>
 #include <sched.h>
 
@@ -39,7 +41,9 @@ StepperTurntable::StepperTurntable(const TurntableConfig& config,
       index_(std::move(index)),
       clock_(clock),
       microsteps_per_deg_(static_cast<double>(config.steps_per_rev) * config.microsteps *
-                          config.gear_ratio / 360.0) {}
+                          config.gear_ratio / 360.0),
+      microsteps_per_rev_(std::llround(microsteps_per_deg_ * 360.0)),
+      index_tolerance_(std::llround(config.index_tolerance_deg * microsteps_per_deg_)) {}
 
 Status StepperTurntable::Enable(bool on) {
   std::lock_guard<std::mutex> lock(move_mu_);
@@ -56,35 +60,71 @@ double StepperTurntable::MeasuredAngle() const {
 }
 
 Status StepperTurntable::Play(int dir, const std::vector<Nanos>& times,
-                              const StopAfterStep& stop) {
+                              const StopAfterStep& stop, bool check_index) {
   const Nanos pulse_ns = static_cast<Nanos>(config_.pulse_us * 1e3);
   if (dir != dir_level_) {
     ER_RETURN_IF_ERROR(dir_->Set(dir > 0).Prefixed("turntable dir"));
     dir_level_ = dir;
     clock_.SleepFor(pulse_ns);  // DIR setup time before the first STEP edge
   }
+  check_index = check_index && index_ && homed_;
+  if (check_index) DrainIndexEdges();
   const Nanos start = clock_.Now();
   for (Nanos offset : times) {
     if (halted_) return {Code::kAborted, "turntable halted"};
     const Nanos t = start + offset;
     clock_.SleepUntil(t);
+    if (trace_) trace_->push_back(clock_.Now() - t);
     ER_RETURN_IF_ERROR(step_->Set(true).Prefixed("turntable step"));
+    // The high time counts from the edge actually made: a thread that woke late must still give
+    // the driver its minimum pulse width, or the step may be lost.
+    const Nanos high_at = std::max(t, clock_.Now());
     position_ += dir;
     last_step_ns_ = t;
-    clock_.SleepUntil(t + pulse_ns);
+    clock_.SleepUntil(high_at + pulse_ns);
     ER_RETURN_IF_ERROR(step_->Set(false).Prefixed("turntable step"));
+    if (check_index) CheckIndexEdges(dir, t);
     if (stop && stop()) break;
   }
   return Status::Ok();
 }
 
+void StepperTurntable::DrainIndexEdges() {
+  Edge e;
+  for (int i = 0; i < 64 && index_->WaitEdge(0, e).ok(); ++i) {
+  }
+}
+
+void StepperTurntable::CheckIndexEdges(int dir, Nanos step_ns) {
+  Edge e;
+  for (int i = 0; i < 16 && index_->WaitEdge(0, e).ok(); ++i) {
+    if (!e.rising) continue;
+    // An edge stamped before this step was due came from the count before it.
+    const long long at = position_.load() - (e.timestamp < step_ns ? dir : 0);
+    const long long expected = dir > 0 ? index_up_ : index_down_;
+    const long long revs = std::llround(static_cast<double>(at - expected) /
+                                        static_cast<double>(microsteps_per_rev_));
+    const long long error = at - (expected + revs * microsteps_per_rev_);
+    ++index_checks_;
+    if (std::llabs(error) <= index_tolerance_) continue;
+    missed_ += std::llabs(error);
+    ++index_corrections_;
+    position_ -= error;
+    Log("stepper")->warn(
+        "index passed {} microsteps ({:.3f} deg) from where the step count put it: {} steps "
+        "lost; count corrected to the index ({} lost since start)",
+        error, static_cast<double>(error) / microsteps_per_deg_, std::llabs(error),
+        missed_.load());
+  }
+}
+
 Status StepperTurntable::Run(int dir, const std::vector<Nanos>& times,
-                             const StopAfterStep& stop) {
-  if (clock_.IsVirtual()) return Play(dir, times, stop);
+                             const StopAfterStep& stop, bool check_index) {
+  if (clock_.IsVirtual()) return Play(dir, times, stop, check_index);
   Status status;
   std::thread worker([&] {
     TryRealTimePriority();
-    status = Play(dir, times, stop);
+    status = Play(dir, times, stop, check_index);
   });
   worker.join();
   return status;
@@ -95,8 +135,19 @@ Status StepperTurntable::MoveTo(double angle_deg) {
   if (halted_) return {Code::kAborted, "turntable halted"};
   if (!enabled_) return {Code::kInvalidArgument, "turntable: motor disabled (Enable first)"};
   const long long target = std::llround(angle_deg * microsteps_per_deg_);
+  // An index correction during a move leaves the count short of (or past) the target; the
+  // next moves finish the job from the corrected count.
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    if (position_.load() == target) return Status::Ok();
+    ER_RETURN_IF_ERROR(MoveSteps(target, angle_deg));
+  }
+  if (position_.load() == target) return Status::Ok();
+  return {Code::kFault, "turntable: the index keeps correcting the count on the way to " +
+                            std::to_string(angle_deg) + " deg (sensor bouncing?)"};
+}
+
+Status StepperTurntable::MoveSteps(long long target, double angle_deg) {
   const long long delta = target - position_.load();
-  if (delta == 0) return Status::Ok();
   const std::vector<Nanos> times =
       TrapezoidStepTimes(std::llabs(delta), config_.max_speed_dps * microsteps_per_deg_,
                          config_.accel_dps2 * microsteps_per_deg_);
@@ -108,7 +159,7 @@ Status StepperTurntable::MoveTo(double angle_deg) {
                 std::to_string(ToMs(planned)) + " ms, over timeout_ms"};
   }
   const Nanos start = clock_.Now();
-  ER_RETURN_IF_ERROR(Run(delta > 0 ? +1 : -1, times, nullptr));
+  ER_RETURN_IF_ERROR(Run(delta > 0 ? +1 : -1, times, nullptr, /*check_index=*/true));
   const Nanos took = clock_.Now() - start;
   if (took > timeout) {
     return {Code::kFault, "turntable: move took " + std::to_string(ToMs(took)) +
@@ -151,10 +202,24 @@ Status StepperTurntable::Home() {
   const long long entry = position_.load();
   ER_RETURN_IF_ERROR(CrawlUntilIndex(+1, false));
   const long long exit = position_.load();
+  // Back onto the window from above: where the index asserts moving down, with the drive's
+  // backlash taken up as it is in any downward move (the once-per-revolution check needs it).
+  ER_RETURN_IF_ERROR(CrawlUntilIndex(-1, true));
+  const long long down = position_.load();
+  // Up and out of the window again, so the table ends approached from below as every forward
+  // scan move approaches; the index releases where it did the first time, so the count is
+  // re-anchored there (the backlash the two reversals swallowed drops out).
+  ER_RETURN_IF_ERROR(CrawlUntilIndex(+1, false));
   // The window is [entry, exit - 1]; its middle is home.
   const double centre = 0.5 * static_cast<double>(entry + exit - 1);
-  position_ = std::llround(static_cast<double>(exit) - centre);
-  Log("stepper")->debug("homed: index window {} microsteps wide", exit - entry);
+  const long long shift = std::llround(static_cast<double>(exit) - centre) - exit;
+  index_up_ = entry + shift;
+  index_down_ = down + shift;
+  position_ = exit + shift;
+  homed_ = true;
+  Log("stepper")->debug("homed: index window {} microsteps wide; asserts at {} going up, {} "
+                        "going down",
+                        exit - entry, index_up_, index_down_);
   return Status::Ok();
 }
 

@@ -4,6 +4,11 @@
 // until each one (absolute clock_nanosleep on a RealClock, on its own thread with real-time
 // priority when allowed). On a VirtualClock the profile plays inline: threads sleeping on a
 // virtual clock would not be deterministic. Works on any DigitalOutput: gpiod or simulated.
+//
+// Lost steps: homing learns where the index edge lies in each direction; every index edge met
+// during a move is compared with the step count there (once per revolution), a difference over
+// index_tolerance_deg is logged, counted (MissedSteps) and the count corrected to the index,
+// and the move finishes at the commanded angle of the corrected count.
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -41,6 +46,13 @@ class StepperTurntable final : public Turntable {
   double MeasuredAngle() const override;
   // Stops pulsing before the next step; latched until Enable(true).
   void Halt() override;
+  long long MissedSteps() const override { return missed_.load(); }
+  // Index edges checked against the count, and how many of them needed a correction.
+  int IndexChecks() const { return index_checks_.load(); }
+  int IndexCorrections() const { return index_corrections_.load(); }
+  // When `late_ns` is not null, each step appends how late (ns) the thread woke for it against
+  // its intended time (benchmarks); call only between moves.
+  void TraceStepTiming(std::vector<Nanos>* late_ns) { trace_ = late_ns; }
 
   double MicrostepsPerDegree() const { return microsteps_per_deg_; }
   long long Position() const { return position_.load(); }  // microsteps from home
@@ -49,8 +61,17 @@ class StepperTurntable final : public Turntable {
   // Called after every step; true stops the run.
   using StopAfterStep = std::function<bool()>;
   // Plays `times` (relative to now) in direction dir: on a worker thread for a real clock.
-  Status Run(int dir, const std::vector<Nanos>& times, const StopAfterStep& stop);
-  Status Play(int dir, const std::vector<Nanos>& times, const StopAfterStep& stop);
+  // `check_index`: compare index edges with the count (moves; not the homing crawls).
+  Status Run(int dir, const std::vector<Nanos>& times, const StopAfterStep& stop,
+             bool check_index = false);
+  Status Play(int dir, const std::vector<Nanos>& times, const StopAfterStep& stop,
+              bool check_index);
+  // Reads the index edges queued since the last call; corrects the count at a rising edge that
+  // is off. `step_ns` is when the step just made was due.
+  void CheckIndexEdges(int dir, Nanos step_ns);
+  void DrainIndexEdges();
+  // One trapezoidal move of the count to `target` (microsteps).
+  Status MoveSteps(long long target, double angle_deg);
   // Steps at the homing rate until the index reads `want`; kFault when it never does.
   Status CrawlUntilIndex(int dir, bool want);
 
@@ -65,6 +86,14 @@ class StepperTurntable final : public Turntable {
   std::atomic<bool> enabled_{false};
   std::atomic<Nanos> last_step_ns_{0};
   int dir_level_ = 0;                   // last DIR written: +1, -1, 0 = never
+  // Where the count says the index asserts, moving up (+1) and down (-1); valid once homed.
+  bool homed_ = false;
+  long long index_up_ = 0, index_down_ = 0;
+  long long microsteps_per_rev_ = 0;
+  long long index_tolerance_ = 0;       // microsteps
+  std::atomic<long long> missed_{0};
+  std::atomic<int> index_checks_{0}, index_corrections_{0};
+  std::vector<Nanos>* trace_ = nullptr;
 };
 
 }  // namespace er::hal

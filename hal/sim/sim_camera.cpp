@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/log.h"
+#include "hal/sim/sim_calibration.h"
 
 namespace er::hal::sim {
 namespace {
@@ -86,7 +87,7 @@ Status SimCamera::Capture(CameraFrame& out, Nanos timeout) {
   const RigConfig& config = world_.config;
   const double angle = world_.table.TrueAngleAt(t);
   const Pose3 table_from_world = TableFromWorld(angle);
-  const Pose3 cam_from_table = config.sim.true_cam_from_table.value_or(config.calibration.cam_from_table);
+  const Pose3 cam_from_table = TrueCamFromTable(config);
 
   RenderRequest req;
   req.cam_from_world = cam_from_table * table_from_world;

@@ -37,6 +37,7 @@ SimTable::SimTable(const RigConfig& config, SimGpioChip& chip) : chip_(chip) {
   const TurntableConfig& t = config.turntable;
   deg_per_microstep_ = 360.0 / (static_cast<double>(t.steps_per_rev) * t.microsteps * t.gear_ratio);
   backlash_deg_ = std::max(0.0, config.sim.backlash_deg);
+  eccentricity_deg_ = config.sim.eccentricity_deg;
   miss_every_ = std::max(0, config.sim.miss_step_every);
   settle_ms_ = t.settle_ms;
   dir_offset_ = SimOffset(config, t.dir_line, dir_active_low_);
@@ -107,12 +108,17 @@ double SimTable::TrueAngleAt(Nanos t) const {
                        std::log(kMaxAmplitudeDeg / (0.8 * kSettledToleranceDeg));
   const double dt = static_cast<double>(t - last_step_ns_) / 1e9;
   const double ring = amplitude * std::exp(-dt / tau_s) * std::cos(2 * std::numbers::pi * kRingHz * dt);
-  return angle_deg_ + last_dir_ * ring;  // overshoots in the direction of motion
+  return RunOut(angle_deg_) + last_dir_ * ring;  // overshoots in the direction of motion
 }
 
 double SimTable::RestAngle() const {
   std::lock_guard<std::mutex> lock(mu_);
-  return angle_deg_;
+  return RunOut(angle_deg_);
+}
+
+double SimTable::RunOut(double deg) const {
+  // An eccentric drive: the output leads and lags the motor once per turn, zero at home.
+  return deg + eccentricity_deg_ * std::sin(deg * std::numbers::pi / 180.0);
 }
 
 long long SimTable::StepsSeen() const {

@@ -29,6 +29,8 @@ class SimTable {
   double TrueAngleAt(Nanos t) const;
   // The angle the table has reached once settled (no oscillation).
   double RestAngle() const;
+  // The output angle for a mechanism angle: sim.eccentricity_deg of once-per-turn run-out.
+  double RunOut(double deg) const;
   // STEP pulses received while enabled (moved, swallowed by backlash or missed).
   long long StepsSeen() const;
   long long StepsMissed() const;
@@ -49,11 +51,12 @@ class SimTable {
   bool step_active_low_ = false, dir_active_low_ = false, enable_active_low_ = false,
        index_active_low_ = false;
   double backlash_deg_ = 0;
+  double eccentricity_deg_ = 0;  // once-per-revolution angle error of the output (gear run-out)
   double settle_ms_ = 150;
   int miss_every_ = 0;
   long long pulses_ = 0, steps_ = 0, missed_ = 0;
   bool step_level_ = false;     // logical STEP level, to find rising edges
-  double angle_deg_ = 0;        // rest angle of the mechanism
+  double angle_deg_ = 0;        // rest angle of the mechanism (before the run-out)
   int last_dir_ = 0;
   double backlash_left_deg_ = 0;  // play still to take up after a reversal
   bool index_asserted_ = false;

@@ -330,7 +330,7 @@ TEST(Sequencer, ACameraThatOnlyDeliversStaleFramesFaults) {
   ExpectSafe(rig);
 }
 
-TEST(Sequencer, TableWithoutHomeSensorStillScansAndLedShowsTheScan) {
+TEST(Sequencer, TableWithoutHomeSensorStillScansAndReportsItsStates) {
   SimRig rig;
   nlohmann::json j = test::SmallSimConfigJson(rig.tmp.path() + "/spool");
   j["turntable"].erase("index_line");
@@ -338,12 +338,19 @@ TEST(Sequencer, TableWithoutHomeSensorStillScansAndLedShowsTheScan) {
   if (HasFatalFailure()) return;
   std::atomic<bool> abort{false};
   Sequencer seq(rig.config, rig.devices, rig.clock, *rig.spool, {}, abort);
-  int led_on = 0;
-  seq.SetFrameObserver([&](const FrameTag&) { led_on += rig.world->LineAsserted("led"); });
+  std::vector<ScanState> states;
+  seq.SetStateObserver([&](ScanState s) { states.push_back(s); });
+  int capturing_at_frame = 0;
+  seq.SetFrameObserver([&](const FrameTag&) {
+    capturing_at_frame += !states.empty() && states.back() == ScanState::kCapturing;
+  });
   const ScanResult r = seq.Run("default");
   ASSERT_EQ(r.state, ScanState::kDone) << r.reason;
-  EXPECT_EQ(led_on, 9) << "the status LED is on while scanning";
-  EXPECT_FALSE(rig.world->LineAsserted("led"));
+  EXPECT_EQ(capturing_at_frame, 9) << "every frame is spooled in the capturing state";
+  ASSERT_FALSE(states.empty());
+  EXPECT_EQ(states.front(), ScanState::kHoming);
+  EXPECT_EQ(states.back(), ScanState::kDone);
+  EXPECT_EQ(r.missed_steps, 0);
   for (const FrameTag& t : Frames(Spooled(*rig.spool), Pass::kColour))
     EXPECT_LT(AngleDiff(t.measured_angle_deg, t.commanded_angle_deg), 0.05);
 }

@@ -29,6 +29,11 @@ inline nlohmann::json SmallSimConfigJson(const std::string& spool_dir) {
   j["calibration"]["scanner"]["intrinsics"] = {
       {"width", 40}, {"height", 30}, {"fx", 52.5}, {"fy", 52.5}, {"cx", 20.0}, {"cy", 15.0}};
   j["sim"]["supersample"] = 1;
+  // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); the
+  // sequencer tests check tags against true angles, so they run on perfect mechanics.
+  j["sim"]["backlash_deg"] = 0.0;
+  j["sim"]["eccentricity_deg"] = 0.0;
+  j["sim"].erase("calibration_error");
   j["uplink"]["spool_dir"] = spool_dir;
   j["profiles"] = {
       {"default",

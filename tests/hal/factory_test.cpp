@@ -93,9 +93,11 @@ TEST(RigDevices, UnavailableDevicesAreNamed) {
   {
     RigConfig config = SimConfig();
     config.camera.backend = "v4l2";
+    config.camera.device = "/dev/eigenrig-no-such-video";
     RigDevices d;
     Status s = OpenRigDevices(config, clock, d);
-    EXPECT_EQ(s.code(), Code::kUnsupported);
+    EXPECT_EQ(s.code(), Code::kNotFound);
+    EXPECT_NE(s.message().find("/dev/eigenrig-no-such-video"), std::string::npos) << s.message();
     EXPECT_NE(s.message().find("$.camera"), std::string::npos) << s.message();
   }
 }

@@ -2,6 +2,7 @@
 // follows the table's true angle and the lights on the chip, frames get realistic timestamps,
 // and the ground truth they record matches what they rendered.
 #include "hal/sim/sim_camera.h"
+#include "hal/sim/sim_calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -21,6 +22,10 @@ RigConfig SmallConfig() {
   RigConfig c;
   const Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
   EXPECT_TRUE(s.ok()) << s.ToString();
+  // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); these
+  // tests are about what the camera renders at the table's true angle, so they run on perfect mechanics (the errors have their own tests).
+  c.sim.backlash_deg = 0.0;
+  c.sim.eccentricity_deg = 0.0;
   Intrinsics& k = c.calibration.camera;
   const double f = 160.0 / k.width;
   k = {160, 120, k.fx * f, k.fy * f, k.cx * f, k.cy * f};
@@ -135,7 +140,8 @@ TEST_F(SimCameraTest, FramesAreTimedAt30FpsAndRecordTheirTruePose) {
   const auto& f1 = truth["frames"][1];
   EXPECT_EQ(f1["capture_ns"].get<Nanos>(), b.exposure_start_ns);
   EXPECT_NEAR(f1["table_angle_deg"].get<double>(), 0.0, 1e-9);
-  const Pose3 expected = rig.config.calibration.cam_from_table * TableFromWorld(0);
+  // The truth is the true camera pose, not the (deliberately off) recorded calibration.
+  const Pose3 expected = TrueCamFromTable(rig.config) * TableFromWorld(0);
   EXPECT_TRUE(PoseOf(f1["cam_from_world"]).isApprox(expected, 1e-9));
   EXPECT_EQ(f1["intrinsics"]["width"].get<int>(), 160);
   EXPECT_TRUE(f1["lights_on"].empty());
@@ -176,12 +182,12 @@ TEST_F(SimCameraTest, RendersTheLightsOnTheChipAndTheTrueTableAngle) {
   EXPECT_NEAR(angle, rig.world.table.TrueAngleAt(turned.exposure_start_ns), 1e-9);
   EXPECT_NEAR(angle, 30.0, 0.05);
   EXPECT_TRUE(PoseOf(truth["frames"][2]["cam_from_world"])
-                  .isApprox(rig.config.calibration.cam_from_table * TableFromWorld(angle), 1e-9));
+                  .isApprox(TrueCamFromTable(rig.config) * TableFromWorld(angle), 1e-9));
 
   // The frame is the scene rendered at that pose: render it again through the scene directly.
   RenderRequest req;
   req.table_from_world = TableFromWorld(angle);
-  req.cam_from_world = rig.config.calibration.cam_from_table * req.table_from_world;
+  req.cam_from_world = TrueCamFromTable(rig.config) * req.table_from_world;
   req.intrinsics = rig.config.calibration.camera;
   req.lights_on = {0};
   req.noise_sigma = rig.config.sim.camera_noise_sigma;
@@ -207,6 +213,31 @@ TEST_F(SimCameraTest, UsesTheTruePoseWhenItDiffersFromTheCalibration) {
   ASSERT_TRUE(cam.Capture(f, Ms(2000)).ok());
   const nlohmann::json truth = AttachmentJson(cam, "ground_truth/camera_truth.json");
   EXPECT_TRUE(PoseOf(truth["frames"][0]["cam_from_world"]).isApprox(*c.sim.true_cam_from_table, 1e-9));
+}
+
+TEST_F(SimCameraTest, TheRecordedCalibrationIsOffByTheConfiguredError) {
+  RigConfig c = SmallConfig();
+  c.sim.calibration_error = {2.0, 0.01, 7};
+  const Pose3& recorded = c.calibration.cam_from_table;
+  const Pose3 error = TrueCamFromTable(c) * recorded.inverse();
+  EXPECT_NEAR(Eigen::AngleAxisd(error.linear()).angle() * 180 / M_PI, 2.0, 1e-9);
+  EXPECT_NEAR(error.translation().norm(), 0.01 * recorded.translation().norm(), 1e-12);
+  // Another seed, another error; no error, the calibration is the truth.
+  RigConfig other = c;
+  other.sim.calibration_error.seed = 8;
+  EXPECT_FALSE(TrueCamFromTable(other).isApprox(TrueCamFromTable(c), 1e-6));
+  c.sim.calibration_error = {0.0, 0.0, 7};
+  EXPECT_TRUE(TrueCamFromTable(c).isApprox(recorded, 1e-12));
+  // The camera renders with the true pose.
+  c.sim.calibration_error = {2.0, 0.01, 7};
+  Rig rig(c);
+  SimCamera cam(rig.world);
+  ASSERT_TRUE(cam.Start().ok());
+  CameraFrame f;
+  ASSERT_TRUE(cam.Capture(f, Ms(2000)).ok());
+  const nlohmann::json truth = AttachmentJson(cam, "ground_truth/camera_truth.json");
+  EXPECT_TRUE(PoseOf(truth["frames"][0]["cam_from_world"]).isApprox(TrueCamFromTable(c), 1e-9));
+  EXPECT_FALSE(PoseOf(truth["frames"][0]["cam_from_world"]).isApprox(recorded, 1e-3));
 }
 
 TEST_F(SimCameraTest, InjectedTimeoutsSleepTheTimeoutThenRecover) {

@@ -14,6 +14,11 @@ RigConfig SimConfig() {
   RigConfig c;
   Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
   EXPECT_TRUE(s.ok()) << s.ToString();
+  // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); these
+  // tests are about the table's step integration, so they run on perfect mechanics (the errors have their own tests).
+  c.sim.backlash_deg = 0.0;
+  c.sim.eccentricity_deg = 0.0;
+  c.sim.calibration_error = {};
   return c;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <vector>
 
@@ -18,6 +19,11 @@ RigConfig SimConfig() {
   RigConfig c;
   Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
   EXPECT_TRUE(s.ok()) << s.ToString();
+  // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); these
+  // tests are about the stepper driver, so they run on perfect mechanics (the errors have their own tests).
+  c.sim.backlash_deg = 0.0;
+  c.sim.eccentricity_deg = 0.0;
+  c.sim.calibration_error = {};
   return c;
 }
 
@@ -196,6 +202,72 @@ TEST(StepperTurntable, PlaysOnARealClockThread) {
   EXPECT_GE(static_cast<double>(took) / 1e9, ideal_s * 0.99);
   EXPECT_LT(static_cast<double>(took) / 1e9, ideal_s + 0.5);
   EXPECT_NEAR(rig.table.RestAngle(), 1.0, 0.5 / rig.StepsPerDeg());
+}
+
+}  // namespace
+}  // namespace er::hal
+
+namespace er::hal {
+namespace {
+
+// Once per revolution: without lost steps the index agrees with the count in both directions;
+// steps lost before a crossing are found there, counted and corrected, and the move still ends
+// where it was commanded (the true table, not just the count).
+// sim.json with the simulated drive's once-per-turn run-out off: it is an angle error no step
+// count can see (calibration's business), and would hide what this test measures.
+RigConfig SimConfigWithoutRunOut() {
+  nlohmann::json j;
+  std::ifstream(ER_SOURCE_DIR "/rig-config/sim.json") >> j;
+  if (j["sim"].contains("eccentricity_deg")) j["sim"]["eccentricity_deg"] = 0.0;
+  RigConfig c;
+  Status s = ParseRigConfig(j, c, "sim.json");
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return c;
+}
+
+TEST(StepperTurntable, IndexCrossingFindsAndCorrectsLostSteps) {
+  VirtualClock clock;
+  RigConfig c = SimConfigWithoutRunOut();
+  Rig rig(c, clock);
+  const double b = c.sim.backlash_deg;
+  const double tol = 1.5 / rig.StepsPerDeg();
+  ASSERT_TRUE(rig.turntable->Enable(true).ok());
+  ASSERT_TRUE(rig.turntable->Home().ok());
+  // No faults: up and down through the index several times, no correction.
+  for (double a : {370.0, 10.0, 380.0, -20.0, 5.0}) ASSERT_TRUE(rig.turntable->MoveTo(a).ok());
+  EXPECT_GE(rig.turntable->IndexChecks(), 4);
+  EXPECT_EQ(rig.turntable->IndexCorrections(), 0);
+  EXPECT_EQ(rig.turntable->MissedSteps(), 0);
+
+  // Lose steps on a move that does not cross the index: the count runs ahead of the table.
+  rig.table.SetMissStepEvery(100);
+  const long long missed0 = rig.table.StepsMissed();
+  ASSERT_TRUE(rig.turntable->MoveTo(350).ok());
+  const long long lost_up = rig.table.StepsMissed() - missed0;
+  ASSERT_GT(lost_up, 100);
+  EXPECT_GT(rig.turntable->MeasuredAngle() - rig.table.RestAngle(), 3.0);
+  EXPECT_EQ(rig.turntable->MissedSteps(), 0) << "nothing can tell before the index passes";
+  // The next move crosses the index: found, corrected, and the table really reaches 370.
+  rig.table.SetMissStepEvery(0);
+  ASSERT_TRUE(rig.turntable->MoveTo(370).ok());
+  EXPECT_EQ(rig.turntable->IndexCorrections(), 1);
+  EXPECT_NEAR(static_cast<double>(rig.turntable->MissedSteps()), static_cast<double>(lost_up), 1.0);
+  EXPECT_NEAR(rig.turntable->MeasuredAngle(), 370.0, tol);
+  EXPECT_NEAR(rig.table.RestAngle(), 370.0, tol);
+
+  // The same downwards (the backlash of the reversal stays what it always is).
+  rig.table.SetMissStepEvery(20);
+  const long long missed1 = rig.table.StepsMissed();
+  ASSERT_TRUE(rig.turntable->MoveTo(364).ok());
+  const long long lost_down = rig.table.StepsMissed() - missed1;
+  ASSERT_GT(lost_down, 5);
+  rig.table.SetMissStepEvery(0);
+  ASSERT_TRUE(rig.turntable->MoveTo(350).ok());
+  EXPECT_EQ(rig.turntable->IndexCorrections(), 2);
+  EXPECT_NEAR(static_cast<double>(rig.turntable->MissedSteps()),
+              static_cast<double>(lost_up + lost_down), 2.0);
+  EXPECT_NEAR(rig.turntable->MeasuredAngle(), 350.0, tol);
+  EXPECT_NEAR(rig.table.RestAngle(), 350.0 + b, 2 * tol);
 }
 
 }  // namespace

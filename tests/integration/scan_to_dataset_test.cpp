@@ -51,6 +51,11 @@ nlohmann::json TestConfig(const std::string& spool) {
   j["calibration"]["camera"]["intrinsics"] = {{"width", 320}, {"height", 240}, {"fx", 450.0},
                                               {"fy", 450.0},  {"cx", 160.0},   {"cy", 120.0}};
   j["sim"]["supersample"] = 1;
+  // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); this
+  // test is about the capture path, so it runs on perfect mechanics (the errors have own tests).
+  j["sim"]["backlash_deg"] = 0.0;
+  j["sim"]["eccentricity_deg"] = 0.0;
+  j["sim"].erase("calibration_error");
   j["uplink"]["spool_dir"] = spool;
   j["uplink"]["reconnect_ms"] = 20.0;
   return j;
