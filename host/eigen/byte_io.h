@@ -31,6 +31,14 @@ class ByteWriter {
     const auto* p = reinterpret_cast<const std::uint8_t*>(v.data());
     out_.insert(out_.end(), p, p + v.size_bytes());
   }
+  // LEB128: 7 bits a byte, low first, high bit set on every byte but the last.
+  void PutVarint(std::uint64_t v) {
+    while (v >= 0x80) {
+      out_.push_back(static_cast<std::uint8_t>(v | 0x80));
+      v >>= 7;
+    }
+    out_.push_back(static_cast<std::uint8_t>(v));
+  }
 
  private:
   std::vector<std::uint8_t>& out_;
@@ -57,6 +65,21 @@ class ByteReader {
     std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
     pos_ += sizeof(T);
     return v;
+  }
+  // A LEB128 value of at most `max`; a longer or larger one is corrupt.
+  std::uint64_t GetVarint(const char* what, std::uint64_t max = 0xffffffffu) {
+    std::uint64_t v = 0;
+    for (int shift = 0;; shift += 7) {
+      if (shift > 63) Fail(what, "varint longer than 10 bytes");
+      const std::uint64_t b = Get<std::uint8_t>(what);
+      v |= (b & 0x7f) << shift;
+      if ((b & 0x80) == 0) break;
+    }
+    if (v > max) Fail(what, "value " + std::to_string(v) + " exceeds " + std::to_string(max));
+    return v;
+  }
+  [[noreturn]] void Fail(const char* what, const std::string& why) const {
+    throw Error(name_ + ": " + what + ": " + why + " at offset " + std::to_string(pos_), Code::kDataLoss);
   }
   template <typename T>
   void GetArray(T* dst, std::uint64_t count, const char* what) {

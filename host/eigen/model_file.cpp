@@ -9,54 +9,10 @@
 #include "common/atomic_file.h"
 #include "common/crc32c.h"
 #include "host/eigen/byte_io.h"
+#include "host/eigen/model_record.h"
 
 namespace er {
 namespace {
-
-// Bytes of one cell record before V and G.
-constexpr std::uint64_t kCellFixedBytes = 6 * 4;
-
-int StorageBits(ModelStorage s) { return s == ModelStorage::kQ16 ? 16 : 8; }
-
-// Per-column quantisation: offset = column min, step = range / (2^bits - 1), codes rounded in
-// double so each value is within half a step (plus float rounding) of the original.
-template <typename Code>
-void PutQuantised(ByteWriter& w, const Eigen::MatrixXf& A) {
-  const double levels = static_cast<double>(std::numeric_limits<Code>::max());
-  std::vector<float> step(static_cast<std::size_t>(A.cols()));
-  for (Eigen::Index j = 0; j < A.cols(); ++j) {
-    const float lo = A.col(j).minCoeff(), hi = A.col(j).maxCoeff();
-    step[j] = static_cast<float>((static_cast<double>(hi) - lo) / levels);
-    w.Put<float>(lo);
-    w.Put<float>(step[j]);
-  }
-  std::vector<Code> codes(static_cast<std::size_t>(A.rows()));
-  for (Eigen::Index j = 0; j < A.cols(); ++j) {
-    const double lo = A.col(j).minCoeff(), s = step[j];
-    for (Eigen::Index i = 0; i < A.rows(); ++i) {
-      const double c = s > 0 ? std::round((A(i, j) - lo) / s) : 0.0;
-      codes[i] = static_cast<Code>(std::clamp(c, 0.0, levels));
-    }
-    w.PutArray<Code>(codes);
-  }
-}
-
-template <typename Code>
-void GetQuantised(ByteReader& r, Eigen::MatrixXf& A, const char* what) {
-  std::vector<float> params(2 * static_cast<std::size_t>(A.cols()));
-  r.GetArray(params.data(), params.size(), what);
-  std::vector<Code> codes(static_cast<std::size_t>(A.rows()));
-  for (Eigen::Index j = 0; j < A.cols(); ++j) {
-    r.GetArray(codes.data(), codes.size(), what);
-    const double lo = params[2 * j], s = params[2 * j + 1];
-    for (Eigen::Index i = 0; i < A.rows(); ++i) A(i, j) = static_cast<float>(lo + s * codes[i]);
-  }
-}
-
-std::uint64_t ArrayBytes(ModelStorage s, std::uint64_t rows, std::uint64_t k) {
-  if (s == ModelStorage::kF32) return 4 * rows * k;
-  return 8 * k + rows * k * (StorageBits(s) / 8);
-}
 
 void CheckCell(const ModelCell& c, std::uint32_t pose_count) {
   const std::string id = "cell " + std::to_string(c.cell_id) + ": ";
@@ -69,67 +25,6 @@ void CheckCell(const ModelCell& c, std::uint32_t pose_count) {
     throw Error(id + "mean must have 1 or D values");
   for (auto p : c.poses)
     if (p >= pose_count) throw Error(id + "pose " + std::to_string(p) + " >= pose_count");
-}
-
-void PutCell(ByteWriter& w, const ModelCell& c, ModelStorage s) {
-  const auto& b = c.basis;
-  w.Put<std::uint32_t>(c.cell_id);
-  w.Put<std::uint32_t>(static_cast<std::uint32_t>(b.rows()));
-  w.Put<std::uint32_t>(static_cast<std::uint32_t>(b.dims()));
-  w.Put<std::uint32_t>(static_cast<std::uint32_t>(b.k()));
-  w.Put<std::uint32_t>(static_cast<std::uint32_t>(b.mean.size()));
-  w.Put<std::uint32_t>(static_cast<std::uint32_t>(c.extra.size()));
-  w.PutArray<std::uint32_t>(c.poses);
-  w.PutArray<std::int32_t>(c.extra);
-  w.PutArray<float>(b.mean);
-  for (const Eigen::MatrixXf* A : {&b.V, &b.G}) {
-    if (s == ModelStorage::kF32)
-      w.PutArray<float>(std::span<const float>(A->data(), static_cast<std::size_t>(A->size())));
-    else if (s == ModelStorage::kQ16)
-      PutQuantised<std::uint16_t>(w, *A);
-    else
-      PutQuantised<std::uint8_t>(w, *A);
-  }
-}
-
-ModelCell GetCell(ByteReader& r, ModelStorage s, std::uint32_t pose_count, const std::string& name) {
-  ModelCell c;
-  c.cell_id = r.Get<std::uint32_t>("cell id");
-  const std::uint64_t M = r.Get<std::uint32_t>("M"), D = r.Get<std::uint32_t>("D"),
-                      k = r.Get<std::uint32_t>("k"), nmean = r.Get<std::uint32_t>("mean count"),
-                      nextra = r.Get<std::uint32_t>("extra count");
-  const std::string id = name + ": cell " + std::to_string(c.cell_id) + ": ";
-  if (M < 1 || D < 1) throw Error(id + "M = " + std::to_string(M) + ", D = " + std::to_string(D) + ": both must be >= 1", Code::kDataLoss);
-  if (k > D) throw Error(id + "inconsistent sizes: k = " + std::to_string(k) + " > D = " + std::to_string(D), Code::kDataLoss);
-  if (k > M) throw Error(id + "inconsistent sizes: k = " + std::to_string(k) + " > M = " + std::to_string(M), Code::kDataLoss);
-  if (nmean != 1 && nmean != D) throw Error(id + "inconsistent sizes: mean count " + std::to_string(nmean) + " is neither 1 nor D = " + std::to_string(D), Code::kDataLoss);
-  // Every size is below 2^32, so these products cannot overflow 64 bits.
-  const std::uint64_t need = 4 * (M + nextra + nmean) + ArrayBytes(s, D, k) + ArrayBytes(s, M, k);
-  if (need > r.remaining())
-    throw Error(id + "inconsistent sizes: M = " + std::to_string(M) + ", D = " + std::to_string(D) +
-                    ", k = " + std::to_string(k) + " need " + std::to_string(need) + " bytes, only " +
-                    std::to_string(r.remaining()) + " left",
-                Code::kDataLoss);
-  c.poses.resize(M);
-  r.GetArray(c.poses.data(), M, "poses");
-  for (auto p : c.poses)
-    if (p >= pose_count)
-      throw Error(id + "pose index " + std::to_string(p) + " >= pose_count " + std::to_string(pose_count), Code::kDataLoss);
-  c.extra.resize(nextra);
-  r.GetArray(c.extra.data(), nextra, "extra");
-  c.basis.mean.resize(nmean);
-  r.GetArray(c.basis.mean.data(), nmean, "mean");
-  c.basis.V.resize(static_cast<Eigen::Index>(D), static_cast<Eigen::Index>(k));
-  c.basis.G.resize(static_cast<Eigen::Index>(M), static_cast<Eigen::Index>(k));
-  for (Eigen::MatrixXf* A : {&c.basis.V, &c.basis.G}) {
-    if (s == ModelStorage::kF32)
-      r.GetArray(A->data(), static_cast<std::uint64_t>(A->size()), "float array");
-    else if (s == ModelStorage::kQ16)
-      GetQuantised<std::uint16_t>(r, *A, "q16 array");
-    else
-      GetQuantised<std::uint8_t>(r, *A, "q8 array");
-  }
-  return c;
 }
 
 [[noreturn]] void Fail(const std::string& name, const std::string& what) {
@@ -163,6 +58,9 @@ std::string ModelEncodingName(const ModelEncoding& e) {
 }
 
 Status ModelWriteOptions::Check() const {
+  for (int bits : {mean_bits, v_bits, g_bits})
+    if (bits != -1 && bits != 0 && bits != 8 && bits != 16)
+      return {Code::kInvalidArgument, "array bits " + std::to_string(bits) + ": expected -1, 0, 8 or 16"};
   if (zstd_level < 1 || zstd_level > ZSTD_maxCLevel())
     return {Code::kInvalidArgument, "zstd_level " + std::to_string(zstd_level) + ": expected 1.." +
                                         std::to_string(ZSTD_maxCLevel())};
@@ -173,11 +71,15 @@ std::vector<std::uint8_t> EncodeModel(const Model& model, const ModelWriteOption
   ThrowIfError(options.Check());
   if (!model.meta.is_object()) throw Error("model meta must be a JSON object");
   const ModelStorage s = options.encoding.storage;
+  model_record::ArrayBits bits = model_record::DefaultBits(s);
+  if (options.mean_bits >= 0) bits.mean = options.mean_bits;
+  if (options.v_bits >= 0) bits.V = options.v_bits;
+  if (options.g_bits >= 0) bits.G = options.g_bits;
   std::vector<std::uint8_t> body;
   ByteWriter bw(body);
   for (const ModelCell& c : model.cells) {
     CheckCell(c, model.pose_count);
-    PutCell(bw, c, s);
+    model_record::PutCellV2(bw, c, model.pose_count, bits);
   }
   const std::uint64_t raw_len = body.size();
   if (options.encoding.zstd) {
@@ -228,8 +130,8 @@ Model DecodeModel(std::span<const std::uint8_t> b, const std::string& name,
   if (std::memcmp(b.data(), kModelMagic, 8) != 0) Fail(name, "bad magic: not an ETEXMDL1 model file");
   if (b.size() < 10) Fail(name, "truncated header: " + std::to_string(b.size()) + " bytes, a model header is 64");
   const auto version = At<std::uint16_t>(b, 8);
-  if (version != kModelVersion)
-    Fail(name, "unknown version " + std::to_string(version) + " (this reader knows " + std::to_string(kModelVersion) + ")");
+  if (version != 1 && version != kModelVersion)
+    Fail(name, "unknown version " + std::to_string(version) + " (this reader knows 1 and " + std::to_string(kModelVersion) + ")");
   if (b.size() < kModelHeaderSize)
     Fail(name, "truncated header: " + std::to_string(b.size()) + " bytes, a model header is 64");
   if (At<std::uint32_t>(b, 60) != Crc32c(0, b.data(), 60)) Fail(name, "header CRC mismatch");
@@ -282,12 +184,14 @@ Model DecodeModel(std::span<const std::uint8_t> b, const std::string& name,
     Fail(name, "inconsistent sizes: uncompressed body of " + std::to_string(body_len) + " bytes but raw_body_len " + std::to_string(raw_len));
   }
 
-  if (cell_count > body.size() / kCellFixedBytes)
+  const std::uint64_t min_record = version == 1 ? model_record::kMinBytesV1 : model_record::kMinBytesV2;
+  if (cell_count > body.size() / min_record)
     Fail(name, "inconsistent sizes: " + std::to_string(cell_count) + " cells cannot fit in " + std::to_string(body.size()) + " body bytes");
   ByteReader r(body, name);
   model.cells.reserve(cell_count);
   for (std::uint32_t i = 0; i < cell_count; ++i)
-    model.cells.push_back(GetCell(r, model.encoding.storage, pose_count, name));
+    model.cells.push_back(version == 1 ? model_record::GetCellV1(r, model.encoding.storage, pose_count, name)
+                                       : model_record::GetCellV2(r, pose_count, name));
   if (r.remaining() != 0) Fail(name, "inconsistent sizes: " + std::to_string(r.remaining()) + " bytes after the last cell");
   return model;
 }

@@ -3,7 +3,7 @@
 // need. Layout (all integers little-endian; docs/model-format.md is the same text, longer):
 //
 //   header, 64 bytes
-//     0  magic "ETEXMDL1" (8 bytes)      8  u16 version (1)      10 u16 flags (bit 0: body zstd)
+//     0  magic "ETEXMDL1" (8 bytes)      8  u16 version (2; 1 is still read)   10 u16 flags (bit 0: body zstd)
 //     12 u32 header_len (64)             16 u8 storage (0 f32, 1 q16, 2 q8)   17 u8[3] reserved 0
 //     20 u32 cell_count                  24 u32 pose_count (poses of the capture, not per cell)
 //     28 u32 meta_len                    32 u64 body_len (bytes stored after the meta)
@@ -11,13 +11,14 @@
 //     48 u64 file_len (= header_len + meta_len + body_len)
 //     56 u32 crc32c of bytes [header_len, file_len)    60 u32 crc32c of header bytes [0, 60)
 //   meta: meta_len bytes of UTF-8 JSON (an object; the model's generic metadata)
-//   body: cell_count cell records back to back (zstd-compressed as one frame when flags bit 0):
-//     u32 cell_id, u32 M, u32 D, u32 k, u32 mean_count (1 or D), u32 extra_count,
-//     u32 poses[M] (< pose_count), i32 extra[extra_count], f32 mean[mean_count],
-//     V (D x k) then G (M x k), each stored column by column:
-//       f32:      the float32 values
-//       q16 / q8: k pairs (f32 offset, f32 step), then the codes (u16 / u8, D*k or M*k);
-//                 value = offset + step * code, a per-vector (per column) quantisation.
+//   body: cell_count cell records back to back (zstd-compressed as one frame when flags bit 0).
+//   v2 record: varints cell_id, M, D, k, mean_count (1 or D), extra_count; poses (u8 code:
+//     0 runs of consecutive poses, 1 bitmask over pose_count, 2 varint list); zigzag varint
+//     extra; then the arrays mean (mean_count x 1), V (D x k), G (M x k), each: u8 bits (0 =
+//     float32, 8, 16), and for 8/16 per column (f32 offset, f32 step, u8 mode 0 plain / 1 delta
+//     along the rows) then the codes column-major as byte planes; value = offset + step * code.
+//   v1 record (read only): u32 cell_id, M, D, k, mean_count, extra_count, u32 poses[M],
+//     i32 extra[], f32 mean[], V then G as float32 or k (f32 offset, f32 step) + u16/u8 codes.
 // A reader checks every count against the bytes that are left before it allocates anything.
 #include <cstdint>
 #include <span>
@@ -32,7 +33,7 @@
 namespace er {
 
 constexpr char kModelMagic[8] = {'E', 'T', 'E', 'X', 'M', 'D', 'L', '1'};
-constexpr std::uint16_t kModelVersion = 1;
+constexpr std::uint16_t kModelVersion = 2;  // written; versions 1 and 2 are read
 constexpr std::size_t kModelHeaderSize = 64;
 constexpr std::uint16_t kModelFlagZstd = 1;
 
@@ -72,6 +73,11 @@ struct ModelWriteOptions {
   // zstd level (1..22). bench_eigen's sweep on 300 synthetic cells: level 9 is within 0.3 % of
   // level 19's size (q8: +0.02 %) at a tenth of the time; higher levels buy nothing more.
   int zstd_level = 9;
+  // Code width of the mean, V and G in bits: -1 = the storage's (f32: float32, q16: 16, q8: 8),
+  // else 0 (float32), 8 or 16; a file may mix them (each array records its own width).
+  int mean_bits = -1;
+  int v_bits = -1;
+  int g_bits = -1;
 
   Status Check() const;
 };

@@ -61,7 +61,8 @@ std::string DecodeError(const std::vector<std::uint8_t>& b) {
   return "";
 }
 
-void ExpectSameShape(const Model& a, const Model& b) {
+// The mean is float32 in f32 files and quantised like V and G otherwise (checked separately).
+void ExpectSameShape(const Model& a, const Model& b, bool exact_mean = true) {
   EXPECT_EQ(a.meta, b.meta);
   EXPECT_EQ(a.pose_count, b.pose_count);
   ASSERT_EQ(a.cells.size(), b.cells.size());
@@ -69,7 +70,10 @@ void ExpectSameShape(const Model& a, const Model& b) {
     EXPECT_EQ(a.cells[i].cell_id, b.cells[i].cell_id);
     EXPECT_EQ(a.cells[i].poses, b.cells[i].poses);
     EXPECT_EQ(a.cells[i].extra, b.cells[i].extra);
-    EXPECT_EQ(a.cells[i].basis.mean, b.cells[i].basis.mean);  // the mean is always float32
+    if (exact_mean) {
+      EXPECT_EQ(a.cells[i].basis.mean, b.cells[i].basis.mean);
+    }
+    EXPECT_EQ(a.cells[i].basis.mean.size(), b.cells[i].basis.mean.size());
     EXPECT_EQ(a.cells[i].basis.V.rows(), b.cells[i].basis.V.rows());
     EXPECT_EQ(a.cells[i].basis.k(), b.cells[i].basis.k());
     EXPECT_EQ(a.cells[i].basis.G.rows(), b.cells[i].basis.G.rows());
@@ -121,7 +125,7 @@ TEST(ModelFile, QuantisedRoundTripWithinDerivedBound) {
   const Model m = SampleModel();
   for (auto [quant, bits] : {std::pair{"q16", 16}, std::pair{"q8", 8}}) {
     const Model r = Decode(Encode(m, quant));
-    ExpectSameShape(m, r);
+    ExpectSameShape(m, r, false);
     EXPECT_EQ(ModelEncodingName(r.encoding), quant);
     double worst_rel = 0;
     for (std::size_t c = 0; c < m.cells.size(); ++c) {
@@ -129,13 +133,16 @@ TEST(ModelFile, QuantisedRoundTripWithinDerivedBound) {
       const CellBasis& q = r.cells[c].basis;
       const Eigen::VectorXd eV = CheckQuantised(a.V, q.V, bits, worst_rel);
       const Eigen::VectorXd eG = CheckQuantised(a.G, q.G, bits, worst_rel);
+      const Eigen::Map<const Eigen::MatrixXf> am(a.mean.data(), static_cast<Eigen::Index>(a.mean.size()), 1);
+      const Eigen::Map<const Eigen::MatrixXf> qm(q.mean.data(), static_cast<Eigen::Index>(q.mean.size()), 1);
+      const double eM = CheckQuantised(am, qm, bits, worst_rel)(0);
       // Synthesis: |dR_md| <= sum_j |dG_mj||V_dj| + |G_mj||dV_dj| + |dG_mj||dV_dj|, plus float
       // rounding of the two products (k terms of size |G||V|).
       const Eigen::MatrixXd absG = a.G.cast<double>().cwiseAbs(), absV = a.V.cast<double>().cwiseAbs();
       const Eigen::MatrixXd dG = Eigen::VectorXd::Ones(a.rows()) * eG.transpose();
       const Eigen::MatrixXd dV = Eigen::VectorXd::Ones(a.dims()) * eV.transpose();
       const Eigen::MatrixXd bound = dG * absV.transpose() + absG * dV.transpose() + dG * dV.transpose() +
-                                    absG * absV.transpose() * 1e-6 + Eigen::MatrixXd::Constant(a.rows(), a.dims(), 1e-4);
+                                    absG * absV.transpose() * 1e-6 + Eigen::MatrixXd::Constant(a.rows(), a.dims(), 1e-4 + eM);
       const Eigen::MatrixXd diff = (Synthesize(a) - Synthesize(q)).cast<double>().cwiseAbs();
       EXPECT_TRUE((diff.array() <= bound.array()).all()) << quant << " cell " << c;
     }
@@ -159,7 +166,7 @@ TEST(ModelFile, WriteIsAtomicAndReadBack) {
   const Model m = SampleModel();
   WriteModel(path, m, {});
   const Model r = ReadModel(path);
-  ExpectSameShape(m, r);
+  ExpectSameShape(m, r, false);  // the default storage (q16) quantises the mean
   // Nothing left behind but the model itself.
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
   EXPECT_THROW(ReadModel(dir + "/missing.etex"), Error);
@@ -218,18 +225,20 @@ TEST(ModelFile, BadMagicAndVersion) {
   EXPECT_NE(DecodeError(magic).find("bad magic"), std::string::npos);
   // The version is checked before the header CRC: a future header may not keep the CRC there.
   std::vector<std::uint8_t> version = b;
-  version[8] = 2;
-  EXPECT_NE(DecodeError(version).find("unknown version 2"), std::string::npos);
+  version[8] = 3;
+  EXPECT_NE(DecodeError(version).find("unknown version 3"), std::string::npos);
+  EXPECT_EQ(b[8], 2);  // the writer's version
 }
 
 // A file built by hand from the documented layout, so the reader is tested against the text in
 // model_file.h rather than against its own writer.
 std::vector<std::uint8_t> Craft(const std::string& meta, const std::vector<std::uint8_t>& body,
-                                std::uint32_t cells, std::uint32_t poses, std::uint8_t storage = 0) {
+                                std::uint32_t cells, std::uint32_t poses, std::uint8_t storage = 0,
+                                std::uint16_t version = 1) {
   std::vector<std::uint8_t> f(kModelHeaderSize + meta.size() + body.size(), 0);
   auto put = [&](std::size_t at, auto v) { std::memcpy(f.data() + at, &v, sizeof v); };
   std::memcpy(f.data(), "ETEXMDL1", 8);
-  put(8, std::uint16_t{1});
+  put(8, version);
   put(10, std::uint16_t{0});
   put(12, std::uint32_t{64});
   put(16, storage);
@@ -278,6 +287,155 @@ TEST(ModelFile, HandCraftedFiles) {
   EXPECT_NE(DecodeError(Craft("{}", CellRecord(2, 3, 1, 8), 1, 2, 7)).find("unknown storage mode 7"), std::string::npos);
   // Bytes left after the last cell.
   EXPECT_NE(DecodeError(Craft("{}", CellRecord(2, 3, 1, 9), 1, 2)).find("after the last cell"), std::string::npos);
+}
+
+TEST(ModelFile, Version1QuantisedStillReads) {
+  // v1, q8: M = 2, D = 3, k = 1, per-texel float mean, V and G as (offset, step) + u8 codes.
+  std::vector<std::uint8_t> b;
+  auto put = [&](auto v) { const auto* p = reinterpret_cast<const std::uint8_t*>(&v); b.insert(b.end(), p, p + sizeof v); };
+  for (std::uint32_t v : {7u, 2u, 3u, 1u, 3u, 1u}) put(v);
+  put(std::uint32_t{4});
+  put(std::uint32_t{1});
+  put(std::int32_t{-5});
+  for (float v : {10.f, 20.f, 30.f}) put(v);
+  put(-1.0f), put(0.5f);
+  for (std::uint8_t c : {0, 2, 4}) put(c);
+  put(2.0f), put(0.25f);
+  for (std::uint8_t c : {4, 8}) put(c);
+  const Model m = Decode(Craft("{}", b, 1, 5, 2, 1));
+  ASSERT_EQ(m.cells.size(), 1u);
+  EXPECT_EQ(m.cells[0].poses, (std::vector<std::uint32_t>{4, 1}));
+  EXPECT_EQ(m.cells[0].extra, std::vector<std::int32_t>{-5});
+  EXPECT_EQ(m.cells[0].basis.mean, (std::vector<float>{10, 20, 30}));
+  EXPECT_FLOAT_EQ(m.cells[0].basis.V(2, 0), 1.0f);
+  EXPECT_FLOAT_EQ(m.cells[0].basis.G(1, 0), 4.0f);
+  EXPECT_EQ(ModelEncodingName(m.encoding), "q8-raw");
+}
+
+Model PoseModel(std::vector<std::vector<std::uint32_t>> pose_sets) {
+  Model m;
+  m.pose_count = 120;
+  std::uint32_t id = 0;
+  for (auto& poses : pose_sets) {
+    ModelCell c;
+    c.cell_id = id++;
+    const int M = static_cast<int>(poses.size());
+    c.basis = CompressCell(MakeSyntheticCell({.poses = M, .values = 21, .seed = id}), {}).basis;
+    c.poses = std::move(poses);
+    m.cells.push_back(std::move(c));
+  }
+  return m;
+}
+
+std::vector<std::uint32_t> Range(std::uint32_t a, std::uint32_t b) {
+  std::vector<std::uint32_t> v;
+  for (std::uint32_t p = a; p < b; ++p) v.push_back(p);
+  return v;
+}
+
+TEST(ModelFile, PoseSetsOfEveryShapeRoundTrip) {
+  std::vector<std::uint32_t> wrap = Range(0, 15), every3, shuffled = Range(30, 60);
+  for (auto p : Range(100, 120)) wrap.push_back(p);
+  for (std::uint32_t p = 1; p < 120; p += 3) every3.push_back(p);
+  std::reverse(shuffled.begin(), shuffled.end());
+  std::swap(shuffled[3], shuffled[20]);
+  const Model m = PoseModel({Range(40, 100), wrap, every3, shuffled, {119}, Range(0, 120)});
+  for (const char* quant : {"f32", "q16", "q8"}) {
+    const Model r = Decode(Encode(m, quant));
+    ASSERT_EQ(r.cells.size(), m.cells.size());
+    for (std::size_t i = 0; i < m.cells.size(); ++i) EXPECT_EQ(r.cells[i].poses, m.cells[i].poses) << quant << " cell " << i;
+  }
+  // A contiguous arc costs a handful of bytes, not 4 per pose as in v1: compare the raw f32
+  // body of the arc with the same poses out of order (kept as a varint list, 1 byte each).
+  Model arc = PoseModel({Range(40, 100)}), list = arc;
+  std::swap(list.cells[0].poses[0], list.cells[0].poses[1]);
+  EXPECT_GE(Encode(list, "f32").size(), Encode(arc, "f32").size() + 50);
+}
+
+TEST(ModelFile, WiderMeanCodesAreCloser) {
+  const Model m = SampleModel();
+  ModelWriteOptions o;
+  o.encoding = ParseModelEncoding("q8");
+  const Model q8 = Decode(EncodeModel(m, o));
+  o.mean_bits = 16;
+  const Model q8m16 = Decode(EncodeModel(m, o));
+  double e8 = 0, e16 = 0;
+  for (std::size_t c = 0; c < m.cells.size(); ++c)
+    for (std::size_t d = 0; d < m.cells[c].basis.mean.size(); ++d) {
+      e8 = std::max<double>(e8, std::abs(m.cells[c].basis.mean[d] - q8.cells[c].basis.mean[d]));
+      e16 = std::max<double>(e16, std::abs(m.cells[c].basis.mean[d] - q8m16.cells[c].basis.mean[d]));
+    }
+  EXPECT_GT(e8, 0.0);
+  EXPECT_LT(e16, e8 / 50);
+  o.g_bits = 12;
+  EXPECT_FALSE(o.Check().ok());
+}
+
+// A v2 record by hand from docs/model-format.md: varint sizes, pose code and data, then the
+// mean (f32), V (q8, one delta column), G (q16, one plain column).
+struct V2Record {
+  std::vector<std::uint8_t> b;
+  void u8(std::uint8_t v) { b.push_back(v); }
+  void f32(float v) { const auto* p = reinterpret_cast<const std::uint8_t*>(&v); b.insert(b.end(), p, p + 4); }
+  void var(std::uint64_t v) { for (; v >= 0x80; v >>= 7) u8(static_cast<std::uint8_t>(v | 0x80)); u8(static_cast<std::uint8_t>(v)); }
+};
+
+// cell 9, M = 3 (poses 2, 3, 4 as one run unless `poses` replaces it), D = 2, k = 1, no extra.
+std::vector<std::uint8_t> RecordV2(const std::vector<std::uint8_t>& poses = {0, 1, 2, 2},
+                                   std::uint8_t v_bits = 8, std::uint8_t v_mode = 1) {
+  V2Record r;
+  for (std::uint64_t v : {9, 3, 2, 1, 2, 0}) r.var(v);
+  r.b.insert(r.b.end(), poses.begin(), poses.end());
+  r.u8(0), r.f32(100), r.f32(50);                 // mean: float32
+  r.u8(v_bits), r.f32(-1), r.f32(0.5f), r.u8(v_mode);  // V: codes 1, then +2 (zigzag 4) -> 1, 3
+  r.u8(2), r.u8(4);
+  r.u8(16), r.f32(0), r.f32(0.25f), r.u8(0);      // G: codes 1, 2, 300 as low plane then high plane
+  for (std::uint8_t v : {1, 2, 44, 0, 0, 1}) r.u8(v);
+  return r.b;
+}
+
+TEST(ModelFile, HandCraftedVersion2) {
+  const Model m = Decode(Craft("{}", RecordV2(), 1, 6, 1, 2));
+  ASSERT_EQ(m.cells.size(), 1u);
+  const ModelCell& c = m.cells[0];
+  EXPECT_EQ(c.cell_id, 9u);
+  EXPECT_EQ(c.poses, (std::vector<std::uint32_t>{2, 3, 4}));
+  EXPECT_EQ(c.basis.mean, (std::vector<float>{100, 50}));
+  EXPECT_FLOAT_EQ(c.basis.V(0, 0), -0.5f);
+  EXPECT_FLOAT_EQ(c.basis.V(1, 0), 0.5f);
+  EXPECT_FLOAT_EQ(c.basis.G(0, 0), 0.25f);
+  EXPECT_FLOAT_EQ(c.basis.G(2, 0), 75.0f);
+  // The same poses as a bitmask (6 poses: one byte, bits 2..4) and as a list.
+  EXPECT_EQ(Decode(Craft("{}", RecordV2({1, 0x1c}), 1, 6, 1, 2)).cells[0].poses, c.poses);
+  EXPECT_EQ(Decode(Craft("{}", RecordV2({2, 4, 2, 3}), 1, 6, 1, 2)).cells[0].poses,
+            (std::vector<std::uint32_t>{4, 2, 3}));
+
+  auto err = [](const std::vector<std::uint8_t>& rec, std::uint32_t poses = 6) {
+    return DecodeError(Craft("{}", rec, 1, poses, 1, 2));
+  };
+  EXPECT_NE(err(RecordV2({7})).find("unknown pose code 7"), std::string::npos);
+  EXPECT_NE(err(RecordV2({0, 1, 4, 2})).find("beyond pose_count 6"), std::string::npos);
+  EXPECT_NE(err(RecordV2({0, 1, 0, 1})).find("pose runs hold 2 poses, M = 3"), std::string::npos);
+  EXPECT_NE(err(RecordV2({0, 2, 0, 1, 0, 1})).find("more than M = 3"), std::string::npos);
+  EXPECT_NE(err(RecordV2({1, 0x0c})).find("pose bitmask holds 2 poses"), std::string::npos);
+  EXPECT_NE(err(RecordV2({1, 0x1c}), 2).find("M = 3 distinct poses > pose_count 2"), std::string::npos);
+  EXPECT_NE(err(RecordV2({1, 0x1c | 0x80})).find("pose 7 >= pose_count 6"), std::string::npos);
+  EXPECT_NE(err(RecordV2({2, 4, 9, 3})).find("pose index 9 >= pose_count 6"), std::string::npos);
+  EXPECT_NE(err(RecordV2({0, 1, 2, 2}, 12)).find("unknown code width 12"), std::string::npos);
+  EXPECT_NE(err(RecordV2({0, 1, 2, 2}, 8, 5)).find("unknown column mode 5"), std::string::npos);
+  // A varint that never ends, and sizes far beyond the body, refused before allocating.
+  V2Record r;
+  for (int i = 0; i < 11; ++i) r.u8(0xff);
+  r.u8(0);
+  EXPECT_NE(err(r.b).find("varint longer than 10 bytes"), std::string::npos);
+  V2Record huge;
+  for (std::uint64_t v : {9ull, 4000000000ull, 4000000000ull, 4000000000ull, 1ull, 0ull}) huge.var(v);
+  huge.u8(2);
+  EXPECT_NE(err(huge.b).find("inconsistent sizes: M = 4000000000"), std::string::npos) << err(huge.b);
+  // A record cut short inside G's codes.
+  std::vector<std::uint8_t> cut = RecordV2();
+  cut.resize(cut.size() - 2);
+  EXPECT_NE(err(cut).find("truncated body"), std::string::npos) << err(cut);
 }
 
 TEST(ModelFile, ZstdFailure) {

@@ -1,0 +1,44 @@
+// bench_model_recode MODEL.etex: the model (best an f32 one) re-encoded in every storage mode of
+// the current writer, with each mode's bytes and the mean |R' - R| its quantisation adds to the
+// synthesised cell values (R = G V^T + mean of the file as read; 0..255 scale). A model-format
+// experiment without re-running the cell stage.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "host/eigen/model_file.h"
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: bench_model_recode MODEL.etex\n");
+    return 2;
+  }
+  const er::Model m = er::ReadModel(argv[1]);
+  double values = 0;
+  for (const auto& c : m.cells) values += double(c.basis.rows()) * c.basis.dims();
+  struct Mode { const char* name; const char* quant; int mean_bits, v_bits, g_bits; };
+  const Mode modes[] = {{"f32z", "f32z", -1, -1, -1}, {"q16", "q16", -1, -1, -1}, {"q8", "q8", -1, -1, -1},
+                        {"q8 mean16", "q8", 16, -1, -1}, {"q8 G16", "q8", -1, -1, 16},
+                        {"q8 mean16 G16", "q8", 16, -1, 16}};
+  std::printf("{\"input\": \"%s\", \"input_bytes\": %zu, \"cells\": %zu, \"values\": %.0f, \"modes\": [", argv[1],
+              static_cast<std::size_t>(std::filesystem::file_size(argv[1])), m.cells.size(), values);
+  bool first = true;
+  for (const Mode& mode : modes) {
+    er::ModelWriteOptions o;
+    o.encoding = er::ParseModelEncoding(mode.quant);
+    o.mean_bits = mode.mean_bits;
+    o.v_bits = mode.v_bits;
+    o.g_bits = mode.g_bits;
+    const std::vector<std::uint8_t> bytes = er::EncodeModel(m, o);
+    const er::Model r = er::DecodeModel(bytes, "recoded");
+    double abs = 0;
+    for (std::size_t i = 0; i < m.cells.size(); ++i)
+      abs += (er::Synthesize(m.cells[i].basis) - er::Synthesize(r.cells[i].basis)).cwiseAbs().sum();
+    std::printf("%s{\"mode\": \"%s\", \"bytes\": %zu, \"added_abs_error\": %.4f}", first ? "" : ", ", mode.name,
+                bytes.size(), abs / values);
+    first = false;
+  }
+  std::printf("]}\n");
+  return 0;
+}

@@ -1,0 +1,229 @@
+// Version 2 cell records: varint sizes, poses as runs / bitmask / list (whichever is shortest),
+// the mean quantised like V and G, per-column delta coding along the rows where it gives smaller
+// codes (G varies smoothly with the table angle), 16-bit codes split into byte planes so zstd's
+// entropy stage sees the near-constant high bytes together (docs/model-format.md).
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "host/eigen/model_record.h"
+
+namespace er::model_record {
+namespace {
+
+enum PoseCode : std::uint8_t { kPoseRuns = 0, kPoseBitmask = 1, kPoseList = 2 };
+enum ColumnMode : std::uint8_t { kPlain = 0, kDelta = 1 };
+
+std::uint32_t ZigZag(std::int32_t v) { return (static_cast<std::uint32_t>(v) << 1) ^ static_cast<std::uint32_t>(v >> 31); }
+std::int32_t UnZigZag(std::uint32_t v) { return static_cast<std::int32_t>(v >> 1) ^ -static_cast<std::int32_t>(v & 1); }
+
+// Signed difference of two codes wrapped to `bits`, zigzagged: again a `bits`-bit code.
+std::uint32_t WrapDelta(std::uint32_t c, std::uint32_t prev, int bits) {
+  const std::uint32_t mask = (1u << bits) - 1;
+  std::int32_t d = static_cast<std::int32_t>((c - prev) & mask);
+  if (d >= (1 << (bits - 1))) d -= 1 << bits;
+  return ZigZag(d);
+}
+
+void PutPoses(ByteWriter& w, const std::vector<std::uint32_t>& poses, std::uint32_t pose_count) {
+  std::vector<std::uint8_t> best, alt;
+  {
+    ByteWriter lw(best);
+    lw.Put<std::uint8_t>(kPoseList);
+    for (auto p : poses) lw.PutVarint(p);
+  }
+  if (std::adjacent_find(poses.begin(), poses.end(), std::greater_equal<>()) == poses.end()) {
+    ByteWriter rw(alt);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;  // start, length
+    for (auto p : poses)
+      if (!runs.empty() && runs.back().first + runs.back().second == p) ++runs.back().second;
+      else runs.push_back({p, 1});
+    rw.Put<std::uint8_t>(kPoseRuns);
+    rw.PutVarint(runs.size());
+    std::uint32_t end = 0;
+    for (auto [start, len] : runs) {
+      rw.PutVarint(start - end);
+      rw.PutVarint(len - 1);
+      end = start + len;
+    }
+    if (alt.size() < best.size()) best.swap(alt);
+    alt.assign(1 + (pose_count + 7) / 8, 0);
+    alt[0] = kPoseBitmask;
+    for (auto p : poses) alt[1 + p / 8] |= static_cast<std::uint8_t>(1u << (p % 8));
+    if (alt.size() < best.size()) best.swap(alt);
+  }
+  w.PutArray<std::uint8_t>(best);
+}
+
+std::vector<std::uint32_t> GetPoses(ByteReader& r, std::uint64_t M, std::uint32_t pose_count, const std::string& id) {
+  const auto code = r.Get<std::uint8_t>("pose code");
+  std::vector<std::uint32_t> poses;
+  auto fail = [&](const std::string& what) -> void { throw Error(id + what, Code::kDataLoss); };
+  if (code != kPoseList && M > pose_count)
+    fail("inconsistent sizes: M = " + std::to_string(M) + " distinct poses > pose_count " + std::to_string(pose_count));
+  if (code == kPoseRuns) {
+    const std::uint64_t nruns = r.GetVarint("pose runs", M);
+    poses.reserve(M);
+    std::uint64_t end = 0;
+    for (std::uint64_t i = 0; i < nruns; ++i) {
+      const std::uint64_t start = end + r.GetVarint("pose run gap");
+      const std::uint64_t len = r.GetVarint("pose run length") + 1;
+      if (start + len > pose_count)
+        fail("pose run " + std::to_string(start) + "+" + std::to_string(len) + " beyond pose_count " + std::to_string(pose_count));
+      if (poses.size() + len > M) fail("inconsistent sizes: pose runs hold more than M = " + std::to_string(M) + " poses");
+      for (std::uint64_t p = start; p < start + len; ++p) poses.push_back(static_cast<std::uint32_t>(p));
+      end = start + len;
+    }
+    if (poses.size() != M) fail("inconsistent sizes: pose runs hold " + std::to_string(poses.size()) + " poses, M = " + std::to_string(M));
+  } else if (code == kPoseBitmask) {
+    const std::uint64_t n = (static_cast<std::uint64_t>(pose_count) + 7) / 8;
+    std::vector<std::uint8_t> mask(n);
+    r.GetArray(mask.data(), n, "pose bitmask");
+    poses.reserve(M);
+    for (std::uint64_t p = 0; p < 8 * n; ++p)
+      if (mask[p / 8] >> (p % 8) & 1) {
+        if (p >= pose_count) fail("pose bitmask has pose " + std::to_string(p) + " >= pose_count " + std::to_string(pose_count));
+        poses.push_back(static_cast<std::uint32_t>(p));
+      }
+    if (poses.size() != M) fail("inconsistent sizes: pose bitmask holds " + std::to_string(poses.size()) + " poses, M = " + std::to_string(M));
+  } else if (code == kPoseList) {
+    r.Need(M, 1, "pose list");
+    poses.resize(M);
+    for (auto& p : poses) {
+      p = static_cast<std::uint32_t>(r.GetVarint("pose"));
+      if (p >= pose_count) fail("pose index " + std::to_string(p) + " >= pose_count " + std::to_string(pose_count));
+    }
+  } else {
+    fail("unknown pose code " + std::to_string(code));
+  }
+  return poses;
+}
+
+// An array: u8 bits (0 = float32, 8, 16); float32 column-major, or per column (f32 offset,
+// f32 step, u8 mode) then the codes column-major, as byte planes (low bytes, then high bytes).
+void PutArray(ByteWriter& w, const float* data, std::size_t rows, std::size_t cols, int bits) {
+  w.Put<std::uint8_t>(static_cast<std::uint8_t>(bits));
+  if (bits == 0) {
+    w.PutArray<float>(std::span<const float>(data, rows * cols));
+    return;
+  }
+  const double levels = std::ldexp(1.0, bits) - 1;
+  std::vector<std::uint32_t> stored(rows * cols), codes(rows);
+  for (std::size_t j = 0; j < cols; ++j) {
+    const float* col = data + j * rows;
+    const float lo = *std::min_element(col, col + rows), hi = *std::max_element(col, col + rows);
+    const float step = static_cast<float>((static_cast<double>(hi) - lo) / levels);
+    for (std::size_t i = 0; i < rows; ++i) {
+      const double c = step > 0 ? std::round((col[i] - static_cast<double>(lo)) / step) : 0.0;
+      codes[i] = static_cast<std::uint32_t>(std::clamp(c, 0.0, levels));
+    }
+    // Cost estimate: bits of the stored values around their typical size (what Huffman sees).
+    double plain = 0, delta = 0, mean = 0;
+    for (auto c : codes) mean += c;
+    mean = std::round(mean / static_cast<double>(rows));
+    for (std::size_t i = 0; i < rows; ++i) {
+      plain += std::bit_width(ZigZag(static_cast<std::int32_t>(codes[i] - mean)));
+      delta += std::bit_width(WrapDelta(codes[i], i ? codes[i - 1] : 0, bits));
+    }
+    const ColumnMode mode = delta < plain ? kDelta : kPlain;
+    w.Put<float>(lo);
+    w.Put<float>(step);
+    w.Put<std::uint8_t>(mode);
+    for (std::size_t i = 0; i < rows; ++i)
+      stored[j * rows + i] = mode == kDelta ? WrapDelta(codes[i], i ? codes[i - 1] : 0, bits) : codes[i];
+  }
+  for (int plane = 0; plane < bits / 8; ++plane)
+    for (auto v : stored) w.Put<std::uint8_t>(static_cast<std::uint8_t>(v >> (8 * plane)));
+}
+
+void GetArray(ByteReader& r, float* data, std::uint64_t rows, std::uint64_t cols, const std::string& id, const char* what) {
+  const int bits = r.Get<std::uint8_t>(what);
+  if (bits != 0 && bits != 8 && bits != 16)
+    throw Error(id + what + ": unknown code width " + std::to_string(bits) + " bits", Code::kDataLoss);
+  if (bits == 0) {
+    r.GetArray(data, rows * cols, what);
+    return;
+  }
+  // Sizes below 2^32 each: rows * cols fits 64 bits, and Need divides rather than multiplies.
+  r.Need(cols, 9, what);
+  std::vector<float> lo(cols), step(cols);
+  std::vector<std::uint8_t> mode(cols);
+  for (std::uint64_t j = 0; j < cols; ++j) {
+    lo[j] = r.Get<float>(what);
+    step[j] = r.Get<float>(what);
+    mode[j] = r.Get<std::uint8_t>(what);
+    if (mode[j] > kDelta) throw Error(id + what + ": unknown column mode " + std::to_string(mode[j]), Code::kDataLoss);
+  }
+  const int bytes = bits / 8;
+  r.Need(rows * cols, bytes, what);
+  std::vector<std::uint8_t> planes(rows * cols * bytes);
+  r.GetArray(planes.data(), planes.size(), what);
+  const std::uint32_t mask = (1u << bits) - 1;
+  for (std::uint64_t j = 0; j < cols; ++j) {
+    std::uint32_t c = 0;
+    for (std::uint64_t i = 0; i < rows; ++i) {
+      const std::uint64_t at = j * rows + i;
+      std::uint32_t v = planes[at];
+      if (bytes == 2) v |= static_cast<std::uint32_t>(planes[rows * cols + at]) << 8;
+      c = mode[j] == kDelta ? (c + static_cast<std::uint32_t>(UnZigZag(v))) & mask : v;
+      data[at] = static_cast<float>(lo[j] + static_cast<double>(step[j]) * c);
+    }
+  }
+}
+
+}  // namespace
+
+ArrayBits DefaultBits(ModelStorage s) {
+  switch (s) {
+    case ModelStorage::kF32: return {0, 0, 0};
+    case ModelStorage::kQ16: return {16, 16, 16};
+    case ModelStorage::kQ8: return {8, 8, 8};
+  }
+  return {};
+}
+
+void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, const ArrayBits& bits) {
+  const auto& b = c.basis;
+  for (std::uint64_t v : {std::uint64_t{c.cell_id}, std::uint64_t(b.rows()), std::uint64_t(b.dims()),
+                          std::uint64_t(b.k()), std::uint64_t(b.mean.size()), std::uint64_t(c.extra.size())})
+    w.PutVarint(v);
+  PutPoses(w, c.poses, pose_count);
+  for (auto e : c.extra) w.PutVarint(ZigZag(e));
+  PutArray(w, b.mean.data(), b.mean.size(), 1, bits.mean);
+  PutArray(w, b.V.data(), static_cast<std::size_t>(b.V.rows()), static_cast<std::size_t>(b.V.cols()), bits.V);
+  PutArray(w, b.G.data(), static_cast<std::size_t>(b.G.rows()), static_cast<std::size_t>(b.G.cols()), bits.G);
+}
+
+ModelCell GetCellV2(ByteReader& r, std::uint32_t pose_count, const std::string& name) {
+  ModelCell c;
+  c.cell_id = static_cast<std::uint32_t>(r.GetVarint("cell id"));
+  const std::uint64_t M = r.GetVarint("M"), D = r.GetVarint("D"), k = r.GetVarint("k"),
+                      nmean = r.GetVarint("mean count"), nextra = r.GetVarint("extra count");
+  const std::string id = name + ": cell " + std::to_string(c.cell_id) + ": ";
+  if (M < 1 || D < 1) throw Error(id + "M = " + std::to_string(M) + ", D = " + std::to_string(D) + ": both must be >= 1", Code::kDataLoss);
+  if (k > D) throw Error(id + "inconsistent sizes: k = " + std::to_string(k) + " > D = " + std::to_string(D), Code::kDataLoss);
+  if (k > M) throw Error(id + "inconsistent sizes: k = " + std::to_string(k) + " > M = " + std::to_string(M), Code::kDataLoss);
+  if (nmean != 1 && nmean != D) throw Error(id + "inconsistent sizes: mean count " + std::to_string(nmean) + " is neither 1 nor D = " + std::to_string(D), Code::kDataLoss);
+  // At least one byte per row code and per value of the mean, V and G (8-bit codes), so sizes
+  // far beyond the bytes left are refused before anything is allocated.
+  const std::uint64_t rem = r.remaining();
+  const bool too_big = D * k > rem || M * k > rem || nextra > rem || nmean > rem;
+  const std::uint64_t least = too_big ? rem + 1 : nextra + nmean + D * k + M * k;
+  if (least > rem)
+    throw Error(id + "inconsistent sizes: M = " + std::to_string(M) + ", D = " + std::to_string(D) +
+                    ", k = " + std::to_string(k) + " need more bytes than the " + std::to_string(rem) + " left",
+                Code::kDataLoss);
+  c.poses = GetPoses(r, M, pose_count, id);
+  c.extra.resize(nextra);
+  for (auto& e : c.extra) e = UnZigZag(static_cast<std::uint32_t>(r.GetVarint("extra")));
+  c.basis.mean.resize(nmean);
+  GetArray(r, c.basis.mean.data(), nmean, 1, id, "mean");
+  c.basis.V.resize(static_cast<Eigen::Index>(D), static_cast<Eigen::Index>(k));
+  GetArray(r, c.basis.V.data(), D, k, id, "V");
+  c.basis.G.resize(static_cast<Eigen::Index>(M), static_cast<Eigen::Index>(k));
+  GetArray(r, c.basis.G.data(), M, k, id, "G");
+  return c;
+}
+
+}  // namespace er::model_record
