@@ -29,6 +29,8 @@ class AlignImage {
   // `sharp_silhouette` false: the silhouette blurs like the rest (a wider basin, biased).
   void SetSmoothing(double sigma_px, bool sharp_silhouette = true);
   double smoothing() const { return sigma_; }
+  // The unsmoothed channel c (0..1, row-major), for searches that build their own pyramid.
+  const std::vector<float>& raw(int c) const { return raw_[c]; }
   void set_exact_gradient(bool exact) { exact_gradient_ = exact; }
 
   // Values (and d/dx, d/dy per channel) at pixel position (x, y) where pixel centres sit at

@@ -58,6 +58,15 @@ Status AlignOptions::Check() const {
   if (report_samples < 50) return bad("report_samples must be >= 50");
   if (!(sharp_silhouette_px >= 0)) return bad("sharp_silhouette_px must be >= 0");
   if (!(background_level < 1)) return bad("background_level must be < 1 (negative: none)");
+  if (coarse_factors.empty()) return bad("coarse_factors needs at least one level");
+  for (std::size_t i = 0; i < coarse_factors.size(); ++i)
+    if (coarse_factors[i] < 1 || coarse_factors[i] > 64 || (i > 0 && coarse_factors[i] > coarse_factors[i - 1]))
+      return bad("coarse_factors must be in 1..64, coarse to fine");
+  if (!(coarse_range_px >= 0) || !(coarse_step_px > 0)) return bad("coarse_range_px >= 0 and coarse_step_px > 0");
+  if (coarse_starts < 1 || coarse_evals < 10 || coarse_points < 1000 || coarse_rig_frames < 1)
+    return bad("coarse_starts >= 1, coarse_evals >= 10, coarse_points >= 1000, coarse_rig_frames >= 1");
+  if (coarse_then_level < 0 || coarse_then_level >= static_cast<int>(smoothing_px.size()))
+    return bad("coarse_then_level must name a smoothing level");
   if (threads < 1 || threads > 64) return bad("threads must be in 1..64");
   return Status::Ok();
 }

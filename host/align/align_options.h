@@ -45,6 +45,20 @@ struct AlignOptions {
   int min_level_iterations = 40;      // a level runs at least this long before it may stop
   double average_fraction = 0.4;      // the final pose averages the last part of the finest level
 
+  // Global search before either estimator's local search (coarse_search.h): a grid over the
+  // translation across the image, then Nelder-Mead from the best cells, on downsampled images.
+  bool coarse_search = true;
+  std::vector<int> coarse_factors{8, 4};  // downsampling per level, coarse to fine
+  double coarse_range_px = 80;        // half-width of the translation grid (full-resolution px)
+  double coarse_step_px = 5;          // its spacing
+  int coarse_starts = 4;              // grid cells refined (the worse half stops at each level)
+  int coarse_evals = 200;             // Nelder-Mead evaluations per start per level
+  int coarse_points = 40000;          // model points splatted at the finest coarse level
+  int coarse_rig_frames = 8;          // rig mode: frames (evenly spread) the rig's search scores
+  // The local search's first smoothing level after a coarse search (the coarse levels did the
+  // work of the wider ones).
+  int coarse_then_level = 1;
+
   // Histogram estimator (the MeshLab-style ablation).
   int histogram_bins = 64;            // per axis of the joint histogram (u = reflectance)
   int histogram_samples = 6000;       // fixed surface points per level (visibility per level)

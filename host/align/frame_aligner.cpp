@@ -7,6 +7,7 @@
 
 #include "common/log.h"
 #include "common/status.h"
+#include "host/align/coarse_search.h"
 #include "host/align/frame_sample.h"
 #include "host/align/histogram_mi.h"
 #include "host/align/nelder_mead.h"
@@ -186,8 +187,21 @@ AlignResult AlignFrame(const SurfacePool& pool, AlignImage& image, const Intrins
   const auto t0 = std::chrono::steady_clock::now();
   const ParzenKernel report = ReportKernel(pool, image, k, initial, o, seed);
   const double before = ReportMutualInformation(pool, image, k, initial, o, seed, report);
-  AlignResult r = o.estimator == AlignEstimator::kParzen ? AlignFrameParzen(pool, image, k, initial, o, seed)
-                                                         : AlignFrameHistogram(pool, image, k, initial, o, seed);
+  Pose3 start = initial;
+  AlignOptions local = o;
+  if (o.coarse_search) {
+    const CoarseFrame frame(pool, image, k, o);
+    const Vec3 c = initial * pool.centre();
+    const PixelScales ps = ScalesFor(c.z(), pool.radius(), k);
+    const CoarseResult cr = CoarseSearch(
+        [&](const Vec6& th, int l) { return frame.Score(ApplyLocal(initial, c, th, ps), l); }, frame.levels(), o);
+    start = ApplyLocal(initial, c, cr.theta, ps);
+    if (!PoseFinite(start)) throw Error("alignment diverged: the pose is no longer finite", Code::kFault);
+    local.smoothing_px.erase(local.smoothing_px.begin(), local.smoothing_px.begin() + o.coarse_then_level);
+    local.iterations.erase(local.iterations.begin(), local.iterations.begin() + o.coarse_then_level);
+  }
+  AlignResult r = o.estimator == AlignEstimator::kParzen ? AlignFrameParzen(pool, image, k, start, local, seed)
+                                                         : AlignFrameHistogram(pool, image, k, start, local, seed);
   r.mi_before = before;
   r.mi_after = ReportMutualInformation(pool, image, k, r.cam_from_world, o, seed, report);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "common/status.h"
+#include "host/align/coarse_search.h"
 #include "host/align/frame_sample.h"
 #include "host/align/histogram_mi.h"
 #include "host/align/nelder_mead.h"
@@ -266,9 +267,37 @@ RigResult AlignRig(const SurfacePool& pool, const std::vector<RigFrame>& frames,
     report[f] = ReportKernel(pool, *frames[f].image, frames[f].k, p, o, seed + f);
     res.frames[f].mi_before = ReportMutualInformation(pool, *frames[f].image, frames[f].k, p, o, seed + f, report[f]);
   }
+  RigState start = initial;
+  AlignOptions local = o;
+  if (o.coarse_search) {
+    // The shared camera first, scored on a few frames spread over the turn.
+    const int nf = static_cast<int>(frames.size());
+    const int use = std::min(nf, o.coarse_rig_frames);
+    std::vector<int> sel;
+    std::vector<CoarseFrame> coarse;
+    coarse.reserve(use);
+    for (int i = 0; i < use; ++i) {
+      sel.push_back(static_cast<int>(static_cast<long long>(i) * nf / use));
+      coarse.emplace_back(pool, *frames[sel.back()].image, frames[sel.back()].k, o);
+    }
+    const Vec3 c = initial.cam_from_table * AxisCentre(pool, initial);
+    const PixelScales ps = ScalesFor(c.z(), pool.radius(), frames[0].k);
+    auto score = [&](const Vec6& th, int l) {
+      RigState s = initial;
+      s.cam_from_table = ApplyLocal(initial.cam_from_table, c, th, ps);
+      double sum = 0;
+      for (int i = 0; i < use; ++i) sum += coarse[i].Score(s.CamFromWorld(sel[i]), l);
+      return sum;
+    };
+    const CoarseResult cr = CoarseSearch(score, coarse[0].levels(), o);
+    start.cam_from_table = ApplyLocal(initial.cam_from_table, c, cr.theta, ps);
+    CheckFinite(start);
+    local.smoothing_px.erase(local.smoothing_px.begin(), local.smoothing_px.begin() + o.coarse_then_level);
+    local.rig_iterations.erase(local.rig_iterations.begin(), local.rig_iterations.begin() + o.coarse_then_level);
+  }
   res.state = o.estimator == AlignEstimator::kParzen
-                  ? AlignRigParzen(pool, frames, initial, o, seed, res.iterations, res.converged)
-                  : AlignRigHistogram(pool, frames, initial, o, seed, res.iterations, res.converged);
+                  ? AlignRigParzen(pool, frames, start, local, seed, res.iterations, res.converged)
+                  : AlignRigHistogram(pool, frames, start, local, seed, res.iterations, res.converged);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (std::size_t f = 0; f < frames.size(); ++f) {
     AlignResult& r = res.frames[f];
