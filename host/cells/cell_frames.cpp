@@ -21,7 +21,7 @@ std::vector<CellFrame> LoadCellFrames(const std::string& dataset_dir, const std:
   const std::vector<const FrameTag*> tags = ds.Frames(Pass::kColour, -1);
   std::set<int> lights;
   for (const FrameTag* t : tags) lights.insert(t->light_id);
-  if (light_id < 0) {
+  if (light_id == -1) {
     if (lights.size() > 1)
       throw Error(dataset_dir + ": colour frames under several lights; choose one with --light");
     if (!lights.empty()) light_id = *lights.begin();
@@ -29,7 +29,7 @@ std::vector<CellFrame> LoadCellFrames(const std::string& dataset_dir, const std:
   std::vector<CellFrame> out;
   int without_pose = 0;
   for (const FrameTag* t : tags) {
-    if (t->light_id != light_id) continue;
+    if (light_id != kAllLights && t->light_id != light_id) continue;
     auto it = by_seq.find(t->seq);
     if (it == by_seq.end()) {
       ++without_pose;
@@ -46,11 +46,13 @@ std::vector<CellFrame> LoadCellFrames(const std::string& dataset_dir, const std:
     out.push_back(std::move(f));
   }
   if (without_pose > 0)
-    Log("cells")->warn("{} colour frames of light {} have no pose in {}: skipped", without_pose,
-                       light_id, poses_path);
+    Log("cells")->warn("{} colour frames of {} have no pose in {}: skipped", without_pose,
+                       light_id == kAllLights ? std::string("any light") : "light " + std::to_string(light_id),
+                       poses_path);
   if (out.empty())
-    throw Error(dataset_dir + ": no colour frames of light " + std::to_string(light_id) +
-                " with a pose in " + poses_path, Code::kNotFound);
+    throw Error(dataset_dir + ": no colour frames of " +
+                    (light_id == kAllLights ? std::string("any light") : "light " + std::to_string(light_id)) +
+                    " with a pose in " + poses_path, Code::kNotFound);
   return out;
 }
 

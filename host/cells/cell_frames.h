@@ -20,8 +20,12 @@ struct CellFrame {
   Intrinsics intrinsics;
 };
 
-// Colour frames of `light_id` (-1: the only light there is; several lights then is an error)
-// that have a pose, in step order. Throws er::Error when the dataset or poses cannot be read or
+// LoadCellFrames' light filter for "every light's frames" (etex compress without --light on a
+// multi-light capture compresses each light on its own, into one model).
+constexpr int kAllLights = -2;
+
+// Colour frames of `light_id` (-1: the only light there is; several lights then is an error;
+// kAllLights: every light's, in step order) that have a pose, in step order. Throws er::Error when the dataset or poses cannot be read or
 // nothing matches.
 std::vector<CellFrame> LoadCellFrames(const std::string& dataset_dir, const std::string& poses_path,
                                       int light_id);

@@ -21,7 +21,8 @@ nlohmann::json CellModelMeta::ToJson() const {
                       {"colour", "YCrCb BT.601 full range"}, {"side_in", "extra[0]"}}},
           {"cell_size", {{"mode", CellSizeModeName(cell_size)}, {"texel_px", texel_px},
                          {"max_side", max_side}, {"fixed_side", fixed_side}}},
-          {"light_id", light_id},
+          {"lights", lights},
+          {"light_id", lights.empty() ? -1 : lights.front()},
           {"dataset", dataset},
           {"poses", poses_j},
           {"options", options}};
@@ -43,7 +44,11 @@ CellModelMeta CellModelMeta::FromJson(const nlohmann::json& j) {
     m.texel_px = cs.at("texel_px").get<double>();
     m.max_side = cs.at("max_side").get<int>();
     m.fixed_side = cs.at("fixed_side").get<int>();
-    m.light_id = j.at("light_id").get<int>();
+    if (j.contains("lights"))
+      m.lights = j.at("lights").get<std::vector<int>>();
+    else
+      m.lights = {j.at("light_id").get<int>()};
+    if (m.lights.empty()) throw Error("model meta: \"lights\" is empty", Code::kDataLoss);
     m.dataset = j.value("dataset", "");
     for (const auto& p : j.at("poses")) {
       CellFrame f;

@@ -6,8 +6,11 @@
 //    "layout": {"grid": "right-triangle", "texel": "((i+1/3)/S, (j+1/3)/S)", "chroma": "411",
 //               "row": "Y[N] Cr[B] Cb[B]", "colour": "YCrCb BT.601 full range"},
 //    "cell_size": {"mode": "fixed"|"adaptive", "texel_px", "max_side", "fixed_side"},
-//    "light_id", "dataset", "poses": [{"seq", "file", "light_id", "table_angle_deg",
-//    "cam_from_world", "intrinsics"}], "options": {...}}
+//    "lights": [ids], "light_id" (the first of lights, for readers older than "lights"),
+//    "dataset", "poses": [{"seq", "file", "light_id", "table_angle_deg", "cam_from_world",
+//    "intrinsics"}], "options": {...}}
+// Several lights: each light's frames were compressed on their own, so a triangle has one cell
+// record per light, and a record's poses are all of one light (its light is that of its poses).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -33,7 +36,10 @@ struct CellModelMeta {
   double texel_px = 1.0;
   int max_side = 0;
   int fixed_side = 0;           // S of every cell in fixed mode; largest S in adaptive mode
-  int light_id = -1;
+  // Light ids of the colour passes in the model, ascending (one entry for a single-light
+  // model; {-1} when the capture's tags carried no light). Files older than the list hold one
+  // "light_id": read as {light_id}.
+  std::vector<int> lights;
   std::string dataset;
   std::vector<CellFrame> poses;  // the model's pose table: row poses[] index into it
   nlohmann::json options = nlohmann::json::object();

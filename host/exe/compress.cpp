@@ -1,6 +1,7 @@
 // etex compress DATASET --mesh M --poses P --out MODEL [--json] [--eigenratio T] [--mean ...]
 //   [--quant ...] [--cell-size fixed|adaptive] [--light ID]: cells, per-cell eigenspaces, the
-// model file, and the metrics of every captured pose synthesised back from it.
+// model file, and the metrics of every captured pose synthesised back from it. Without --light a
+// capture under several lights gives one model holding each light's own cells.
 #include <cstdio>
 #include <fstream>
 
@@ -15,7 +16,7 @@ namespace er {
 int RunCompress(int argc, char** argv) {
   std::string dataset, mesh_path, poses_path, log_level = "info", mean = "texel", quant = "q8",
       cell_size = "fixed", chroma = "411";
-  int light = -1;
+  int light = kAllLights;
   bool json = false, no_eval = false;
   CompressJobOptions o;
   CLI::App app{"Cut every colour frame into cells (one per mesh triangle), compress each cell's "
@@ -43,7 +44,8 @@ int RunCompress(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--impute-iters", o.cells.impute_iters, "low-rank imputation rounds for occluded texels")
       ->capture_default_str();
-  app.add_option("--light", light, "light id of the colour frames (-1: the only one)")->capture_default_str();
+  auto* light_opt = app.add_option("--light", light,
+                                   "compress only this light's colour frames (default: every light, each on its own)");
   app.add_option("--threads", o.compress.threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_option("--memory-mb", o.cells.memory_mb, "memory for cell rows held at once")->capture_default_str();
   app.add_option("--synth-dir", o.synth_dir, "also write the synthesised frames here");
@@ -58,6 +60,10 @@ int RunCompress(int argc, char** argv) {
   o.cells.threads = o.compress.threads;
   o.evaluate = !no_eval;
   ThrowIfError(o.Check());
+  if (light_opt->count() > 0 && light < 0) {
+    std::fprintf(stderr, "etex compress: --light %d: light ids are >= 0\n", light);
+    return kExitUsage;
+  }
 
   TriMesh mesh;
   ThrowIfError(ReadMeshPly(mesh_path, mesh));
@@ -78,6 +84,14 @@ int RunCompress(int argc, char** argv) {
                 j["error_per_pixel"].is_null() ? "-" : std::to_string(j["error_per_pixel"].get<double>()).c_str(),
                 j["psnr_db"].is_null() ? "-" : std::to_string(j["psnr_db"].get<double>()).c_str(),
                 j["seconds"].get<double>(), j["peak_rss_mb"].get<double>());
+    if (j["lights"].size() > 1)
+      for (const auto& l : j["lights"])
+        std::printf("  light %d: cells %d  poses %d  avg_dims %.3f  compression %.2f:1  essential %.2f:1  "
+                    "error/pixel %s  PSNR %s dB\n",
+                    l["light_id"].get<int>(), l["cells"].get<int>(), l["poses"].get<int>(), l["avg_dims"].get<double>(),
+                    l["compression_ratio"].get<double>(), l["essential_ratio"].get<double>(),
+                    l["error_per_pixel"].is_null() ? "-" : std::to_string(l["error_per_pixel"].get<double>()).c_str(),
+                    l["psnr_db"].is_null() ? "-" : std::to_string(l["psnr_db"].get<double>()).c_str());
   }
   return kExitOk;
 }

@@ -48,6 +48,7 @@ float LinearToSrgb(float v) {
 SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const Intrinsics& K,
                       const CoefficientSource& coefficients, const RenderOptions& options) {
   const int threads = options.threads;
+  const std::vector<std::int32_t>& cell_of_face = m.CellOfFace(options.light_id);  // throws on an unknown light
   const int W = K.width, H = K.height;
   const std::size_t P = static_cast<std::size_t>(W) * H;
   SynthImage out;
@@ -115,9 +116,9 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
   const std::size_t cells = m.model.cells.size();
   std::vector<std::uint8_t> need(cells, 0);
   for (std::size_t p = 0; p < P; ++p)
-    if (face[p] >= 0 && m.cell_of_face[face[p]] >= 0) need[m.cell_of_face[face[p]]] = 1;
+    if (face[p] >= 0 && cell_of_face[face[p]] >= 0) need[cell_of_face[face[p]]] = 1;
   for (std::int32_t f : sub_face)
-    if (f >= 0 && m.cell_of_face[f] >= 0) need[m.cell_of_face[f]] = 1;
+    if (f >= 0 && cell_of_face[f] >= 0) need[cell_of_face[f]] = 1;
   std::vector<std::size_t> offset(cells + 1, 0);
   for (std::size_t c = 0; c < cells; ++c)
     offset[c + 1] = offset[c] + (need[c] ? static_cast<std::size_t>(m.model.cells[c].basis.dims()) : 0);
@@ -137,7 +138,7 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
   // 3. Texel lookup and colour.
   // Colour (0..255 RGB) at a hit; false when the cell has no coefficients.
   auto colour = [&](std::int32_t f, float b1, float b2, float rgb[3], std::uint8_t& source) {
-    const int c = m.cell_of_face[f];
+    const int c = cell_of_face[f];
     if (c < 0 || state[c] == 0) {
       source = kPixelNoCell;
       rgb[0] = rgb[1] = rgb[2] = 0;

@@ -54,6 +54,9 @@ struct RenderOptions {
   int edge_supersample = 2;
   // Worker threads; 0 = hardware concurrency.
   int threads = 0;
+  // Whose cells texture the mesh (a multi-light model holds one cell per triangle and light);
+  // -1 = the model's first light. The coefficient source must give rows of that light's cells.
+  int light_id = -1;
 };
 
 SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const Intrinsics& K,

@@ -1,5 +1,6 @@
 #include "host/synth/synth_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace er {
@@ -27,8 +28,13 @@ std::unique_ptr<SynthModel> SynthModel::Open(Model model, TriMesh mesh) {
     throw Error("model was built on a mesh of " + std::to_string(s->meta.faces) + " faces, this one has " +
                 std::to_string(s->mesh.faces.size()));
   ThrowIfError(RayCaster::Create(s->mesh, s->caster));
-  s->cell_of_face.assign(s->mesh.faces.size(), -1);
+  for (const CellFrame& f : s->meta.poses)
+    if (std::find(s->meta.lights.begin(), s->meta.lights.end(), f.light_id) == s->meta.lights.end())
+      throw Error("model pose seq " + std::to_string(f.seq) + " has light " + std::to_string(f.light_id) +
+                  ", not one of the model's lights", Code::kDataLoss);
+  s->cell_of_face_by_light.assign(s->meta.lights.size(), std::vector<std::int32_t>(s->mesh.faces.size(), -1));
   s->layouts.reserve(s->model.cells.size());
+  s->light_of_cell.reserve(s->model.cells.size());
   for (std::size_t c = 0; c < s->model.cells.size(); ++c) {
     const ModelCell& cell = s->model.cells[c];
     if (cell.cell_id >= s->mesh.faces.size())
@@ -39,16 +45,41 @@ std::unique_ptr<SynthModel> SynthModel::Open(Model model, TriMesh mesh) {
     if (L.dims() != cell.basis.dims())
       throw Error("model cell " + std::to_string(cell.cell_id) + ": D = " + std::to_string(cell.basis.dims()) +
                   " does not match S = " + std::to_string(L.S), Code::kDataLoss);
+    if (cell.poses.empty())
+      throw Error("model cell " + std::to_string(cell.cell_id) + " has no poses", Code::kDataLoss);
+    const int light = s->meta.poses.at(cell.poses[0]).light_id;
+    for (std::uint32_t p : cell.poses)
+      if (s->meta.poses.at(p).light_id != light)
+        throw Error("model cell " + std::to_string(cell.cell_id) + " mixes poses of several lights", Code::kDataLoss);
+    std::int32_t& slot = s->cell_of_face_by_light[s->LightIndex(light)][cell.cell_id];
+    if (slot >= 0)
+      throw Error("two model cells for triangle " + std::to_string(cell.cell_id) + " under light " +
+                  std::to_string(light), Code::kDataLoss);
+    slot = static_cast<std::int32_t>(c);
     s->layouts.push_back(L);
-    s->cell_of_face[cell.cell_id] = static_cast<std::int32_t>(c);
+    s->light_of_cell.push_back(light);
   }
+  s->cell_of_face = s->cell_of_face_by_light.at(0);
   return s;
 }
 
-std::size_t SynthModel::NearestPose(double deg) const {
+std::size_t SynthModel::LightIndex(int light_id) const {
+  if (light_id < 0) return 0;
+  const auto it = std::find(meta.lights.begin(), meta.lights.end(), light_id);
+  if (it == meta.lights.end()) {
+    std::string have;
+    for (int l : meta.lights) have += (have.empty() ? "" : ", ") + std::to_string(l);
+    throw Error("light " + std::to_string(light_id) + " is not in the model (lights: " + have + ")",
+                Code::kInvalidArgument);
+  }
+  return static_cast<std::size_t>(it - meta.lights.begin());
+}
+
+std::size_t SynthModel::NearestPose(double deg, int light_id) const {
   std::size_t best = 0;
   double best_d = 1e30;
   for (std::size_t p = 0; p < meta.poses.size(); ++p) {
+    if (light_id >= 0 && meta.poses[p].light_id != light_id) continue;
     double d = std::fmod(std::abs(meta.poses[p].table_angle_deg - deg), 360.0);
     d = std::min(d, 360.0 - d);
     if (d < best_d) best_d = d, best = p;
