@@ -22,7 +22,6 @@ ReconstructResult Reconstruct(const std::vector<RangeScan>& scans,
   if (scans.size() != angles_deg.size()) throw Error("one table angle per scan is needed");
   const auto t0 = std::chrono::steady_clock::now();
   auto log = Log("reconstruct");
-  ReconstructResult out;
   std::vector<ScanCloud> clouds;
   clouds.reserve(scans.size());
   for (std::size_t i = 0; i < scans.size(); ++i) {
@@ -32,18 +31,32 @@ ReconstructResult Reconstruct(const std::vector<RangeScan>& scans,
       throw Error("scan " + std::to_string(i) + ": " + e.what(), e.code());
     }
     const ScanCloud& c = clouds.back();
-    out.scan_points.push_back(c.points.size());
     log->info("scan {}: {} grid points, {} kept ({} without normal, {} grazing, {} outliers)", i,
               c.grid_points, c.points.size(), c.dropped_no_normal, c.dropped_grazing,
               c.dropped_outliers);
   }
-  const auto t1 = std::chrono::steady_clock::now();
-  out.scan_seconds = std::chrono::duration<double>(t1 - t0).count();
+  const double scan_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return ReconstructClouds(clouds, angles_deg, o, scan_s);
+}
+
+ReconstructResult ReconstructClouds(const std::vector<ScanCloud>& clouds,
+                                    const std::vector<double>& angles_deg,
+                                    const ReconstructOptions& o, double scan_seconds) {
+  ThrowIfError(o.Check());
+  if (clouds.size() != angles_deg.size()) throw Error("one table angle per scan is needed");
+  if (clouds.empty()) throw Error("no scans to reconstruct from");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto log = Log("reconstruct");
+  ReconstructResult out;
+  for (const ScanCloud& c : clouds) out.scan_points.push_back(c.points.size());
+  out.scan_seconds = scan_seconds;
   out.registration = RegisterScans(clouds, angles_deg, o.registration);
   log->info("registration: {:.2f} s", out.registration.seconds);
   out.mesh = BuildSurface(clouds, out.registration.world_from_scan, o.surface, &out.surface);
   log->info("surface: {} triangles, {:.2f} s", out.mesh.faces.size(), out.surface.seconds);
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.seconds = scan_seconds +
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 

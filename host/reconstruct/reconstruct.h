@@ -40,6 +40,11 @@ struct ReconstructResult {
 ReconstructResult Reconstruct(const std::vector<RangeScan>& scans,
                               const std::vector<double>& angles_deg,
                               const ReconstructOptions& options);
+// The same from scans already turned into clouds (imported point clouds and meshes);
+// scan_seconds is what making them took, for the report.
+ReconstructResult ReconstructClouds(const std::vector<ScanCloud>& clouds,
+                                    const std::vector<double>& angles_deg,
+                                    const ReconstructOptions& options, double scan_seconds = 0.0);
 
 // registration.json: {"scans": [{"file": ..., "world_from_scan": 16 numbers row-major}]}.
 nlohmann::json RegistrationJson(const std::vector<std::string>& files,

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "common/mesh.h"
 #include "common/range_scan.h"
 #include "common/status.h"
 
@@ -68,5 +69,10 @@ std::vector<std::uint8_t> GridEdgeMask(const RangeScan& scan, const ScanCloudOpt
 
 // The whole per-scan step. Throws er::Error on bad options or an empty scan.
 ScanCloud MakeScanCloud(const RangeScan& scan, const ScanCloudOptions& options);
+
+// The same for an unorganised scan (an imported point cloud or mesh): normals from the faces,
+// else the file's, else estimated from the 20 nearest neighbours and oriented outward; no
+// grazing or edge filter (no viewpoint is known); outlier removal as above.
+ScanCloud MakeScanCloudFromMesh(const TriMesh& mesh, const ScanCloudOptions& options);
 
 }  // namespace er

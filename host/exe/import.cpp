@@ -1,0 +1,72 @@
+// etex import stanford-range FILES... --angles DEG,... [--axis X,Y,Z] --out DATASET
+// etex import ply|obj FILES... [--angles DEG,...] [--axis X,Y,Z] --out DATASET
+// etex import middlebury DIR --out DATASET
+#include <cstdio>
+
+#include "host/exe/commands.h"
+#include "host/import/middlebury.h"
+#include "host/import/scan_import.h"
+
+namespace er {
+
+int RunImport(int argc, char** argv) {
+  std::string log_level = "info", angles, axis, view = "0,0,1";
+  std::vector<std::string> files;
+  std::string out, dir;
+  CLI::App app{"Bring outside data into a new dataset folder that etex info accepts and the "
+               "stages read: range scans and point clouds as a range pass (with table angles), "
+               "Middlebury multi-view images as a colour pass.",
+               "etex import"};
+  app.require_subcommand(1);
+  auto scans_options = [&](CLI::App* sub, bool angles_required) {
+    sub->add_option("files", files, "the files, in table order (the first is the world frame)")
+        ->required();
+    auto* a = sub->add_option("--angles", angles,
+                              "table angle of each file, degrees, comma-separated (\"0,45,90\")");
+    if (angles_required) a->required();
+    sub->add_option("--axis", axis,
+                    "the table's rotation axis (direction of table +z) in the files' frame, "
+                    "\"X,Y,Z\"; unset: reconstruct estimates it");
+    sub->add_option("--out", out, "the dataset folder to create")->required();
+  };
+  CLI::App* stanford = app.add_subcommand(
+      "stanford-range", "Stanford range PLY files (range_grid), e.g. ../shared/data/bunny");
+  scans_options(stanford, true);
+  stanford->add_option("--view", view,
+                       "direction from the object toward the parallel-ray scanner, \"X,Y,Z\"")
+      ->capture_default_str();
+  CLI::App* ply = app.add_subcommand("ply", "PLY point clouds or meshes");
+  scans_options(ply, false);
+  CLI::App* obj = app.add_subcommand("obj", "Wavefront OBJ point clouds or meshes");
+  scans_options(obj, false);
+  CLI::App* mb = app.add_subcommand("middlebury", "a Middlebury multi-view folder (*_par.txt)");
+  mb->add_option("dir", dir, "the folder with the images and *_par.txt")->required();
+  mb->add_option("--out", out, "the dataset folder to create")->required();
+  AddLogLevel(app, log_level);
+  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
+  if (!ApplyLogLevel(log_level)) return kExitUsage;
+
+  if (mb->parsed()) {
+    ImportMiddlebury(dir, out);
+    return kExitOk;
+  }
+  ScanImportOptions o;
+  o.files = files;
+  o.out = out;
+  if (!angles.empty()) o.angles_deg = ParseNumberList(angles, "--angles");
+  if (!axis.empty()) {
+    const std::vector<double> a = ParseNumberList(axis, "--axis");
+    if (a.size() != 3) throw Error("--axis needs 3 numbers, got " + std::to_string(a.size()));
+    o.axis = Eigen::Vector3d(a[0], a[1], a[2]);
+  }
+  const std::vector<double> v = ParseNumberList(view, "--view");
+  if (v.size() != 3) throw Error("--view needs 3 numbers, got " + std::to_string(v.size()));
+  o.view_direction = Eigen::Vector3d(v[0], v[1], v[2]);
+  if (stanford->parsed())
+    ImportStanfordRange(o);
+  else
+    ImportPointClouds(o, ply->parsed() ? "ply" : "obj");
+  return kExitOk;
+}
+
+}  // namespace er

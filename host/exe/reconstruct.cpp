@@ -1,0 +1,85 @@
+// etex reconstruct DATASET [--out DIR] [--triangles N] [--json] [--truth MESH]: the 3D model
+// from the capture's range pass (registration, Poisson surface, decimation).
+#include <cstdio>
+
+#include "common/dataset.h"
+#include "common/log.h"
+#include "host/exe/commands.h"
+#include "host/reconstruct/dataset_scans.h"
+#include "host/reconstruct/truth_score.h"
+
+namespace er {
+
+int RunReconstruct(int argc, char** argv) {
+  std::string dataset, out, truth, log_level = "info";
+  bool json = false;
+  ReconstructOptions o;
+  CLI::App app{"Build the 3D model from the capture's range pass: per-scan normals and filters, "
+               "registration from the tags' table angles (pairwise point-to-plane ICP, pose "
+               "graph, multi-view ICP), Poisson surface trimmed to the scans' support, quadric "
+               "decimation, normals and reflectance per vertex. Writes DIR/registration.json, "
+               "DIR/mesh.ply and DIR/reconstruct.json. With a rig calibration the mesh is in the "
+               "rig's world (table frame at angle 0), else in the first scan's frame.",
+               "etex reconstruct"};
+  app.add_option("dataset", dataset, "the capture folder")->required();
+  app.add_option("--out", out, "output folder (default DATASET/etex)");
+  app.add_option("--triangles", o.surface.triangles, "triangles after decimation")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--json", json, "print the report (poses, RMS residual per scan pair, mesh "
+                               "figures, seconds) as one JSON object");
+  app.add_option("--truth", truth,
+                 "score the mesh against this reference mesh (same frame, e.g. "
+                 "DATASET/ground_truth/mesh.ply): adds \"truth\" to the report");
+  app.add_option("--threads", o.surface.threads, "worker threads (0: all cores)")
+      ->capture_default_str();
+  AddLogLevel(app, log_level);
+  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
+  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (out.empty()) out = dataset + "/etex";
+  o.registration.multiview.threads = o.surface.threads;
+
+  Dataset d;
+  if (Status s = OpenDataset(dataset, d, true); !s.ok()) {
+    std::fprintf(stderr, "etex reconstruct: %s\n", s.message().c_str());
+    return kExitUsage;
+  }
+  auto log = Log("reconstruct");
+  for (const std::string& p : d.problems) log->warn("dataset: {}", p);
+  TriMesh truth_mesh;
+  if (!truth.empty()) ThrowIfError(ReadMeshPly(truth, truth_mesh));  // fail before the work
+
+  DatasetScans scans = LoadDatasetScans(d, o);
+  log->info("{} scans read ({:.2f} s); axis from {}", scans.files.size(), scans.seconds,
+            scans.axis_source);
+  ReconstructResult r = ReconstructClouds(scans.clouds, scans.angles_deg, o, scans.seconds);
+  ToDatasetWorld(scans, r);
+  nlohmann::json report = ReconstructReportJson(scans.files, r);
+  const nlohmann::json reg = DatasetRegistrationJson(scans, r);
+  report["world"] = reg["world"];
+  report["axis_source"] = scans.axis_source;
+  for (std::size_t i = 0; i < report["scans"].size(); ++i) {
+    report["scans"][i]["world_from_scan"] = reg["scans"][i]["world_from_scan"];
+    report["scans"][i]["table_angle_deg"] = scans.angles_deg[i];
+  }
+  double rms2 = 0;
+  for (const auto& p : r.registration.pairs) rms2 += p.rms * p.rms;
+  if (!r.registration.pairs.empty())
+    report["pairs_rms_m"] = std::sqrt(rms2 / r.registration.pairs.size());
+  if (!truth.empty()) {
+    const TruthScore ts = ScoreAgainstTruth(r.mesh, truth_mesh);
+    report["truth"] = TruthScoreJson(ts);
+    report["truth"]["file"] = truth;
+    log->info("against {}: mean {:.3f} mm ({:.3f} % of {:.1f} mm), p95 {:.3f} mm; truth to ours "
+              "mean {:.3f} mm",
+              truth, ts.ours_to_truth.mean * 1e3, ts.ours_to_truth.mean * 100 / ts.diagonal_m,
+              ts.diagonal_m * 1e3, ts.ours_to_truth.p95 * 1e3, ts.truth_to_ours.mean * 1e3);
+  }
+  WriteDatasetReconstruction(out, scans, r, report);
+  log->info("{}: {} triangles, {} vertices, {:.1f} s", out + "/mesh.ply", r.mesh.faces.size(),
+            r.mesh.vertices.size(), r.seconds);
+  if (json) std::printf("%s\n", report.dump(2).c_str());
+  return kExitOk;
+}
+
+}  // namespace er
