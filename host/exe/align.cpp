@@ -1,11 +1,14 @@
 // etex align DATASET --mesh M --out poses.json [--json] [--mode frame|rig] [--estimator parzen|histogram]
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
 #include "common/dataset.h"
+#include "common/log.h"
 #include "common/mesh.h"
 #include "common/poses.h"
 #include "host/align/align_stage.h"
+#include "host/align/truth_error.h"
 #include "host/exe/commands.h"
 
 namespace er {
@@ -19,7 +22,8 @@ void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::
                  "parzen: EMMA (Parzen windows, stochastic gradient); histogram: joint histogram + Nelder-Mead")
       ->check(CLI::IsMember({"parzen", "histogram"}))
       ->capture_default_str();
-  app.add_flag("--reflectance,!--no-reflectance", o.use_reflectance, "use the laser reflectance as a model property")
+  app.add_flag("--reflectance,!--no-reflectance", o.use_reflectance,
+               "use the laser reflectance as a model property (default: when the mesh has it)")
       ->capture_default_str();
   app.add_flag("--normal,!--no-normal", o.use_normal, "use the surface normal as a model property")
       ->capture_default_str();
@@ -42,6 +46,11 @@ void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::
   app.add_option("--background", o.background_level, "background level 0..1 (negative: no background)")
       ->capture_default_str();
   app.add_option("--sharp-silhouette", o.sharp_silhouette_px, "levels smoothed up to this keep the silhouette sharp")
+      ->capture_default_str();
+  app.add_flag("--coarse,!--no-coarse", o.coarse_search,
+               "global search (translation grid + Nelder-Mead on downsampled images) before the local one")
+      ->capture_default_str();
+  app.add_option("--coarse-range", o.coarse_range_px, "half-width of the coarse translation grid, pixels")
       ->capture_default_str();
   app.add_flag("--rig-axis", o.rig_axis, "rig mode: also solve for the table axis (tilt and offset)");
   app.add_option("--bins", o.histogram_bins, "histogram estimator: bins per axis")
@@ -91,6 +100,14 @@ int RunAlign(int argc, char** argv) {
     std::fprintf(stderr, "etex align: %s\n", s.message().c_str());
     return kExitUsage;
   }
+  // Reflectance by default when the mesh has it; only an explicit --reflectance refuses a mesh
+  // without (AlignModel says why).
+  const bool reflectance_asked = app.get_option("--reflectance")->count() > 0 && o.use_reflectance;
+  if (o.use_reflectance && mesh.reflectance.empty() && !reflectance_asked) {
+    Log("align")->warn("mesh {} has no per-vertex reflectance: aligning with the surface normal alone", mesh_path);
+    o.use_reflectance = false;
+    ThrowIfError(o.Check());
+  }
   const AlignModel model(std::move(mesh), o, mesh_path);
   const PosesFile poses = AlignDataset(ds, model, o, mesh_path);
   const std::filesystem::path parent = std::filesystem::path(out_path).parent_path();
@@ -106,6 +123,15 @@ int RunAlign(int argc, char** argv) {
     converged += f["converged"].get<bool>() ? 1 : 0;
   }
   const std::size_t n = poses.frames.size();
+  // With ground truth (a simulated rig's capture), how far the start and the result are from it.
+  std::vector<Eigen::Vector3f> verts;
+  {
+    TriMesh truth_mesh;
+    const TriMesh& src = ReadMeshPly(dir + "/ground_truth/mesh.ply", truth_mesh).ok() ? truth_mesh : model.mesh();
+    const std::size_t stride = std::max<std::size_t>(1, src.vertices.size() / 5000);
+    for (std::size_t i = 0; i < src.vertices.size(); i += stride) verts.push_back(src.vertices[i]);
+  }
+  const TruthError truth = ErrorAgainstTruth(ds, poses, verts);
   if (json) {
     std::printf("%s\n", nlohmann::json({{"out", out_path},
                                         {"mode", a["mode"]},
@@ -113,7 +139,9 @@ int RunAlign(int argc, char** argv) {
                                         {"frames", n},
                                         {"converged", converged},
                                         {"mean_mi_gain", gain / n},
-                                        {"seconds_per_frame", seconds / n}})
+                                        {"seconds_per_frame", seconds / n},
+                                        {"seconds", seconds},
+                                        {"rms_reprojection_vs_truth", truth.ToJson()}})
                             .dump(2)
                             .c_str());
   } else {
@@ -121,6 +149,14 @@ int RunAlign(int argc, char** argv) {
                 "%.2f s per frame\nposes: %s\n",
                 n, a["mode"].get<std::string>().c_str(), a["estimator"].get<std::string>().c_str(), gain / n,
                 converged, seconds / n, out_path.c_str());
+    if (truth.available) {
+      const nlohmann::json t = truth.ToJson();
+      std::printf("RMS reprojection error against the ground truth over %zu frames: start (calibration + tagged "
+                  "angles) mean %.2f px, max %.2f px; aligned mean %.3f px, median %.3f px, max %.3f px (%.1f s)\n",
+                  n, t["before"]["mean_px"].get<double>(), t["before"]["max_px"].get<double>(),
+                  t["after"]["mean_px"].get<double>(), t["after"]["median_px"].get<double>(),
+                  t["after"]["max_px"].get<double>(), seconds);
+    }
   }
   return kExitOk;
 }

@@ -17,6 +17,12 @@ int RunCompress(int argc, char** argv);
 int RunSynth(int argc, char** argv);
 int RunAlign(int argc, char** argv);
 int RunEvalAlign(int argc, char** argv);
+int RunReport(int argc, char** argv);
+int RunEvalInterp(int argc, char** argv);
+int RunHull(int argc, char** argv);
+int RunImport(int argc, char** argv);
+int RunReconstruct(int argc, char** argv);
+int RunInterp(int argc, char** argv);
 
 // CLI11's NonNegativeNumber / PositiveNumber print DBL_MAX in their message; these say what
 // they want.

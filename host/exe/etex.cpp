@@ -25,6 +25,12 @@ const Command kCommands[] = {
     {"synth", &RunSynth, "synthesise a captured pose from a model"},
     {"align", &RunAlign, "align every colour frame to the model (mutual information)"},
     {"eval-align", &RunEvalAlign, "score the alignment against a capture's ground truth"},
+    {"report", &RunReport, "HTML report: Table 1 row, Figures 4 and 6, frames, k per cell"},
+    {"eval-interp", &RunEvalInterp, "held-out interpolation against nearest-view and cross-fade baselines"},
+    {"hull", &RunHull, "visual hull from calibrated colour frames (silhouettes, carving)"},
+    {"import", &RunImport, "bring range scans, point clouds, meshes or Middlebury views into a dataset"},
+    {"reconstruct", &RunReconstruct, "build the mesh from the capture's range pass"},
+    {"interp", &RunInterp, "render interpolated poses (eigenspace interpolation) every --step degrees"},
 };
 
 void Usage(std::FILE* out) {
