@@ -17,10 +17,27 @@ er_test_area(hal er_hal er_hal_sim)
 er_test_area(firmware er_firmware er_hal_sim er_asio)
 if(NOT ER_BOARD_ONLY)
   er_test_area(dataset er_dataset)
-  er_test_area(host er_host_receive er_host_info er_dataset er_asio)
+  er_test_area(host er_host_receive er_host_info er_dataset er_asio er_host_report er_hal_sim)
   er_test_area(eigen er_host_eigen)
-  er_test_area(reconstruct er_host_reconstruct er_dataset)
+  er_test_area(reconstruct er_host_reconstruct er_host_hull er_host_import er_host_info er_hal_sim er_dataset)
   er_test_area(cells er_host_synth er_host_cells er_hal_sim er_dataset)
   er_test_area(align er_host_align er_hal_sim er_dataset)
   er_test_area(integration er_firmware er_host_receive er_host_info er_dataset er_hal_sim er_asio)
 endif()
+
+# Kernel-driver tests (tests/kernel/): guest_tests runs inside a QEMU guest against real drivers
+# (gpio-sim, vivid, an 8250 UART); CTest runs each group through run-tier.sh under the label
+# "kernel". A group skips (exit 77) when QEMU or the guest's packages cannot be had.
+file(GLOB ER_GUEST_TEST_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernel/guest/*.cpp)
+add_executable(guest_tests ${ER_GUEST_TEST_SRC})
+target_link_libraries(guest_tests PRIVATE er_hal_gpiod er_hal_drivers er_hal_serial er_hal_grbl
+                      er_hal_v4l2 GTest::gtest GTest::gtest_main)
+add_executable(grbl_sim_host ${CMAKE_CURRENT_SOURCE_DIR}/kernel/host/grbl_sim_host.cpp)
+target_link_libraries(grbl_sim_host PRIVATE er_hal_sim)
+foreach(group gpio v4l2 serial scan)
+  add_test(NAME kernel.${group}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kernel/run-tier.sh ${group} ${PROJECT_BINARY_DIR}/bin)
+  # RUN_SERIAL: the guest's timing checks should not compete with the other tests for 2 cores.
+  set_tests_properties(kernel.${group} PROPERTIES LABELS kernel SKIP_RETURN_CODE 77
+                       TIMEOUT 1800 RUN_SERIAL TRUE)
+endforeach()

@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# The whole-scan group of the kernel-driver tests: rigd in the guest runs a colour scan twice —
+# a stepper table on gpio-sim lines, then a GRBL table on the UART (/dev/ttyS1, the GRBL
+# simulator on the host at the other end) — with lights on gpio-sim lines and the vivid camera,
+# spooling to the shared folder. The host then ingests both spools (etex receive --from-spool)
+# and `etex info` must find each capture sound and complete.
+# Usage: guest-scan.sh TESTS_KERNEL_DIR BIN_DIR GUEST_DIR SHARE
+set -euo pipefail
+here=$1 bin=$2 guest=$3 share=$4
+src=$(cd "$here/../.." && pwd)
+mkdir -p "$share/cfg" "$share/spool"
+
+# The two rig-configs, derived from the simulated rig's so the calibration and profiles match.
+/usr/bin/python3 - "$src/rig-config/sim.json" "$share/cfg" <<'EOF'
+import json, sys
+base = json.load(open(sys.argv[1]))
+lines = {"step": 0, "dir": 1, "enable": 2, "laser": 4, "light0": 5, "light1": 6, "led": 8}
+def rig(name, table):
+    c = json.loads(json.dumps(base))
+    c["name"] = name
+    c["lines"] = {k: {"backend": "gpiod", "chip": "gpiochip0", "offset": o, "direction": "output",
+                      **({"active_low": True} if k == "enable" else {})} for k, o in lines.items()}
+    c["turntable"] = table
+    c["camera"].update({"backend": "v4l2", "device": "/dev/video0", "width": 640, "height": 480,
+                        "pixel_format": "RGB24", "timeout_ms": 5000.0})
+    c.pop("button", None)
+    c["profiles"] = {"default": {"passes": [{"pass": "colour", "count": 8, "step_deg": 45.0,
+                                           "lights": [0, 1]}]}}
+    c["uplink"]["spool_dir"] = "/mnt/host/spool"
+    c.pop("sim", None)
+    return c
+stepper = {"backend": "stepper", "step_line": "step", "dir_line": "dir", "enable_line": "enable",
+           "steps_per_rev": 200, "microsteps": 4, "gear_ratio": 1.0, "max_speed_dps": 180.0,
+           "accel_dps2": 720.0, "settle_ms": 50.0}
+grbl = {"backend": "grbl", "port": "/dev/ttyS1", "baud": 115200, "axis": "X",
+        "steps_per_rev": 200, "microsteps": 16, "gear_ratio": 1.0, "units_per_degree": 1.0,
+        "max_speed_dps": 600.0, "accel_dps2": 1000.0, "settle_ms": 50.0}
+for n, t in (("guest-stepper", stepper), ("guest-grbl", grbl)):
+    json.dump(rig(n, t), open(f"{sys.argv[2]}/{n}.json", "w"), indent=2)
+EOF
+
+for cfg in guest-stepper guest-grbl; do
+  "$bin/rigd" --config "$share/cfg/$cfg.json" --check-config >/dev/null ||
+    { echo "kernel-guest: $cfg.json does not validate:"; "$bin/rigd" --config "$share/cfg/$cfg.json" --check-config; exit 1; } >&2
+done
+
+cat > "$share/run.sh" <<'EOF'
+export ER_LOG=info
+ld=/mnt/host/lib/ld-linux-x86-64.so.2
+rc=0
+for cfg in guest-stepper guest-grbl; do
+  $ld --library-path /mnt/host/lib /mnt/host/bin/rigd --config /mnt/host/cfg/$cfg.json --scan default \
+      --drain-timeout 1 > /mnt/host/out/$cfg.log 2>&1
+  r=$?
+  echo "rigd $cfg exit $r"
+  tail -3 /mnt/host/out/$cfg.log
+  # No network in the guest: the frames stay in the spool, which is the point.
+  [ $r = 0 ] || [ $r = 1 ] && grep -q "complete" /mnt/host/out/$cfg.log || rc=1
+done
+exit $rc
+EOF
+
+fifo="$share/out/grbl.stdin"
+mkfifo "$fifo"
+"$bin/grbl_sim_host" "sim:grbl?seed=11" --stats "$share/out/grbl.board.json" \
+  < "$fifo" > "$share/out/grbl.pty" 2> "$share/out/grbl.board.log" &
+sim=$!
+exec 8> "$fifo"
+for _ in $(seq 50); do [ -s "$share/out/grbl.pty" ] && break; sleep 0.1; done
+pty=$(head -1 "$share/out/grbl.pty")
+[ -n "$pty" ] || { echo "kernel-guest: grbl_sim_host did not start" >&2; exit 1; }
+set +e
+"$here/run-guest.sh" "$guest" "$share" run.sh 900 -- -serial "$pty"
+rc=$?
+set -e
+exec 8>&-
+wait "$sim" || true
+cat "$share/out/guest-stepper.log" "$share/out/guest-grbl.log" 2>/dev/null | grep -E "session|fault|error" | tail -8 >&2 || true
+[ "$rc" = 0 ] || { echo "kernel-guest: the guest scan failed (exit $rc)" >&2; exit "$rc"; }
+
+# The host's side: ingest the spools, then every capture must be sound and complete.
+"$bin/etex" receive --from-spool "$share/spool" --out "$share/datasets" | tee "$share/out/ingest.log" >&2
+n=0
+for d in "$share"/datasets/*/; do
+  "$bin/etex" info "$d" >&2 || { echo "kernel-guest: etex info found problems in $d" >&2; exit 1; }
+  n=$((n + 1))
+done
+[ "$n" = 2 ] || { echo "kernel-guest: expected 2 captures, found $n" >&2; exit 1; }
+echo "kernel-guest: both guest scans ingested and complete" >&2
