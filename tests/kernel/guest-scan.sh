@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The whole-scan group of the kernel-driver tests: rigd in the guest runs a colour scan twice —
-# a stepper table on gpio-sim lines, then a GRBL table on the UART (/dev/ttyS1, the GRBL
-# simulator on the host at the other end) — with lights on gpio-sim lines and the vivid camera,
-# spooling to the shared folder. The host then ingests both spools (etex receive --from-spool)
+# a stepper table on gpio-sim lines, started by a press of the button line (driven through
+# gpio-sim's pull attribute, debounced by rigd, then SIGTERM once the scan is done), then a GRBL
+# table on the UART (/dev/ttyS1, the GRBL simulator on the host at the other end) with --scan —
+# with lights on gpio-sim lines and the vivid camera, spooling to the shared folder. The host then ingests both spools (etex receive --from-spool)
 # and `etex info` must find each capture sound and complete.
 # Usage: guest-scan.sh TESTS_KERNEL_DIR BIN_DIR GUEST_DIR SHARE
 set -euo pipefail
@@ -24,6 +25,10 @@ def rig(name, table):
     c["camera"].update({"backend": "v4l2", "device": "/dev/video0", "width": 640, "height": 480,
                         "pixel_format": "RGB24", "timeout_ms": 5000.0})
     c.pop("button", None)
+    if table["backend"] == "stepper":
+        c["lines"]["button"] = {"backend": "gpiod", "chip": "gpiochip0", "offset": 7,
+                                "direction": "input", "active_low": True, "bias": "pull-up"}
+        c["button"] = {"line": "button", "debounce_ms": 30.0, "long_press_ms": 1500.0}
     c["profiles"] = {"default": {"passes": [{"pass": "colour", "count": 8, "step_deg": 45.0,
                                            "lights": [0, 1]}]}}
     c["uplink"]["spool_dir"] = "/mnt/host/spool"
@@ -47,16 +52,38 @@ done
 cat > "$share/run.sh" <<'EOF'
 export ER_LOG=info
 ld=/mnt/host/lib/ld-linux-x86-64.so.2
+run_rigd() { $ld --library-path /mnt/host/lib /mnt/host/bin/rigd "$@"; }
 rc=0
-for cfg in guest-stepper guest-grbl; do
-  $ld --library-path /mnt/host/lib /mnt/host/bin/rigd --config /mnt/host/cfg/$cfg.json --scan default \
-      --drain-timeout 1 > /mnt/host/out/$cfg.log 2>&1
-  r=$?
-  echo "rigd $cfg exit $r"
-  tail -3 /mnt/host/out/$cfg.log
-  # No network in the guest: the frames stay in the spool, which is the point.
-  [ $r = 0 ] || [ $r = 1 ] && grep -q "complete" /mnt/host/out/$cfg.log || rc=1
-done
+# 1. Stepper table on gpio-sim, started from the button: rigd waits, a short press (pull-down
+#    for about a second through gpio-sim, with contact chatter first; busybox sleeps whole
+#    seconds, and a long press is 1.5 s) starts the default profile.
+log=/mnt/host/out/guest-stepper.log
+# Started directly (not through the shell function), so $! is rigd itself and gets the SIGTERM.
+$ld --library-path /mnt/host/lib /mnt/host/bin/rigd --config /mnt/host/cfg/guest-stepper.json > $log 2>&1 &
+pid=$!
+i=0
+while ! grep -q "waiting for the button" $log && [ $i -lt 120 ]; do sleep 1; i=$((i+1)); done
+pull=$(ls -d /sys/devices/platform/gpio-sim.0/gpiochip*/sim_gpio7)/pull
+for b in 1 2 3; do echo pull-down > $pull; echo pull-up > $pull; done
+echo pull-down > $pull; sleep 1; echo pull-up > $pull
+i=0
+# The sequencer logs its state changes at once (rigd's summary line comes at exit).
+while ! grep -q -- "-> done" $log && [ $i -lt 300 ]; do sleep 1; i=$((i+1)); done
+kill -TERM $pid
+wait $pid
+r=$?
+echo "rigd guest-stepper (button) exit $r"
+tail -3 $log
+grep -q -- "-> done" $log || rc=1
+[ $(grep -c "\[seq\] session .*: profile" $log) = 1 ] || { echo "expected exactly one scan from one press"; rc=1; }
+# 2. GRBL table on the UART, run at once with --scan.
+log=/mnt/host/out/guest-grbl.log
+run_rigd --config /mnt/host/cfg/guest-grbl.json --scan default --drain-timeout 1 > $log 2>&1
+r=$?
+echo "rigd guest-grbl exit $r"
+tail -3 $log
+# No network in the guest: the frames stay in the spool, which is the point.
+grep -q "complete:" $log || rc=1
 exit $rc
 EOF
 
