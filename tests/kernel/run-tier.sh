@@ -75,7 +75,7 @@ case "$group" in
     declare -A test=([clean]=CleanLinkHandshakeAndScan [lossy]=LossyLinkIsRiddenOut
                      [silent]=SilentBoardIsAFaultNotAHang [alarm]=AlarmMidScanIsReported)
     declare -A spec=([clean]="sim:grbl?seed=3" [lossy]="sim:grbl?drop=0.005&garble=0.03&seed=5"
-                     [silent]="sim:grbl?silent_after=25&seed=7" [alarm]="sim:grbl?alarm_after=2&seed=9")
+                     [silent]="sim:grbl?silent_after=60&seed=7" [alarm]="sim:grbl?alarm_after=2&seed=9")
     for c in clean lossy silent alarm; do
       # The simulator's defaults (3200 steps and 600 deg/s per turn) match the guest test's table.
       fifo="$share/out/$c.stdin"

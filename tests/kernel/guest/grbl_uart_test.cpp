@@ -97,15 +97,17 @@ TEST(GuestGrbl, SilentBoardIsAFaultNotAHang) {
   ASSERT_TRUE(OpenTable(table).ok());
   Status s = Status::Ok();
   const Nanos t0 = SystemClock().Now();
-  for (int i = 1; i <= 20 && s.ok(); ++i) {
-    s = table->MoveTo(10.0 * i);
+  // The host goes silent after 60 received lines: well past the handshake (which may need a few
+  // resends on an emulated UART), well before 80 moves end.
+  for (int i = 1; i <= 80 && s.ok(); ++i) {
+    s = table->MoveTo(10.0 * (i % 36));
     Nanos settled = 0;
     if (s.ok()) s = table->WaitSettled(settled);
   }
   const double seconds = static_cast<double>(SystemClock().Now() - t0) / 1e9;
   ASSERT_FALSE(s.ok()) << "the board went silent mid-scan";
   EXPECT_EQ(s.code(), Code::kFault) << s.ToString();
-  EXPECT_LT(seconds, 60.0);
+  EXPECT_LT(seconds, 90.0);
 }
 
 TEST(GuestGrbl, AlarmMidScanIsReported) {
