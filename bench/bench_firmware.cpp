@@ -39,9 +39,12 @@ double Since(Wall::time_point t0) {
   return std::chrono::duration<double, std::milli>(Wall::now() - t0).count();
 }
 
-// Devices that cost (almost) nothing and account for the wall time spent inside them, so what
-// is left of a stop's wall time is the sequencer's own: state changes, tags, checksums, the
-// spool write, the observers.
+// Devices that account for the wall time spent inside them, so what is left of a stop's wall
+// time is the sequencer's own: state changes, tags, checksums, the spool write, the observers.
+// On a VirtualClock the motion, settling and exposure cost no wall time (every millisecond of
+// the sequencer's work counts, as if the table moved in zero time); on a RealClock they take
+// the rig's real time, so work the sequencer overlaps with them (the spool writer thread) is
+// free, as it is on a rig, and only what delays the next stop counts.
 struct DeviceTime {
   double ms = 0;
 };
@@ -57,19 +60,19 @@ class Timed {
 
 class StubTable final : public hal::Turntable {
  public:
-  StubTable(VirtualClock& c, DeviceTime& t) : clock_(c), t_(t) {}
+  StubTable(Clock& c, DeviceTime& t) : clock_(c), t_(t) {}
   std::string Name() const override { return "stub-table"; }
   Status Enable(bool) override { return Status::Ok(); }
   Status Home() override { return {Code::kUnsupported, "stub"}; }
   Status MoveTo(double a) override {
     Timed timed(t_);
     angle_ = a;
-    clock_.Advance(200 * kNsPerMs);  // motion, in virtual time
+    clock_.SleepFor(200 * kNsPerMs);  // motion
     return Status::Ok();
   }
   Status WaitSettled(Nanos& settled) override {
     Timed timed(t_);
-    clock_.Advance(150 * kNsPerMs);
+    clock_.SleepFor(150 * kNsPerMs);
     settled = clock_.Now();
     return Status::Ok();
   }
@@ -77,14 +80,14 @@ class StubTable final : public hal::Turntable {
   void Halt() override {}
 
  private:
-  VirtualClock& clock_;
+  Clock& clock_;
   DeviceTime& t_;
   double angle_ = 0;
 };
 
 class StubCamera final : public hal::Camera {
  public:
-  StubCamera(VirtualClock& c, DeviceTime& t, int w, int h) : clock_(c), t_(t) {
+  StubCamera(Clock& c, DeviceTime& t, int w, int h) : clock_(c), t_(t) {
     frame_.width = w;
     frame_.height = h;
     frame_.pixel_format = "RGB24";
@@ -100,23 +103,26 @@ class StubCamera final : public hal::Camera {
     Timed timed(t_);
     out = frame_;  // a real backend hands over its buffer: the copy counts as the device's
     out.exposure_start_ns = clock_.Now();
-    clock_.Advance(8 * kNsPerMs);  // exposure, in virtual time
+    clock_.SleepFor(8 * kNsPerMs);  // exposure
     return Status::Ok();
   }
 
  private:
-  VirtualClock& clock_;
+  Clock& clock_;
   DeviceTime& t_;
   hal::CameraFrame frame_;
 };
 
+// `real_motion`: the devices' 200 ms move, 150 ms settle and 8 ms exposure take real time.
 void BenchSequencer(const RigConfig& base, int width, int height, int stops,
-                    const std::string& spool_dir) {
+                    const std::string& spool_dir, bool real_motion) {
   RigConfig config = base;
   config.camera.width = width;
   config.camera.height = height;
   config.profiles["bench"].passes = {PassConfig{"colour", stops, 3.0, 0.0, {}}};
-  VirtualClock clock;
+  VirtualClock virtual_clock;
+  RealClock real_clock;
+  Clock& clock = real_motion ? static_cast<Clock&>(real_clock) : virtual_clock;
   DeviceTime device;
   hal::RigDevices devices;
   devices.turntable = std::make_unique<StubTable>(clock, device);
@@ -137,10 +143,19 @@ void BenchSequencer(const RigConfig& base, int width, int height, int stops,
   const ScanResult r = seq.Run("bench");
   const double total = Since(t0);
   const double own = (total - device.ms) / stops;
-  std::printf("sequencer overhead %dx%d RGB, %d stops (spool on %s, fsync'd): %.2f ms per stop "
-              "beyond motion, settling and exposure (target <= 2 ms) %s; state %s\n",
-              width, height, stops, spool_dir.c_str(), own, own <= 2.0 ? "MET" : "MISSED",
-              ScanStateName(r.state));
+  if (real_motion) {
+    std::printf("sequencer overhead %dx%d RGB, %d stops, real-time motion (358 ms a stop; spool "
+                "on %s, fsync'd): %.2f ms per stop beyond motion, settling and exposure (target "
+                "<= 2 ms) %s; state %s, %d frames\n",
+                width, height, stops, spool_dir.c_str(), own, own <= 2.0 ? "MET" : "MISSED",
+                ScanStateName(r.state), r.frames.colour);
+  } else {
+    std::printf("sequencer work %dx%d RGB, %d stops, zero-time motion (spool on %s, fsync'd): "
+                "%.2f ms per stop of wall time with nothing to overlap (throughput bound, not "
+                "the target figure); state %s, %d frames\n",
+                width, height, stops, spool_dir.c_str(), own, ScanStateName(r.state),
+                r.frames.colour);
+  }
   std::filesystem::remove_all(spool_dir);
 }
 
@@ -222,7 +237,7 @@ int main(int argc, char** argv) {
   std::string config_path = std::string(ER_SOURCE_DIR) + "/rig-config/sim.json";
   std::string rigd = (std::filesystem::path(argv[0]).parent_path() / "rigd").string();
   std::string spool = "/var/tmp/er-bench-spool";
-  int stops = 120, moves = 6, frames = 120;
+  int stops = 120, rt_stops = 40, moves = 6, frames = 120;
   double move_deg = 180;
   bool skip_rigd = false;
   CLI::App app{"bench_firmware: sequencer overhead, stepper timing, rigd peak memory"};
@@ -230,7 +245,9 @@ int main(int argc, char** argv) {
   app.add_option("--rigd", rigd)->capture_default_str();
   app.add_option("--spool", spool, "scratch spool folder (on the disk the rig would use)")
       ->capture_default_str();
-  app.add_option("--stops", stops)->capture_default_str();
+  app.add_option("--stops", stops, "stops of the zero-time-motion runs")->capture_default_str();
+  app.add_option("--rt-stops", rt_stops, "stops of the real-time-motion runs (358 ms each; the last write is not overlapped)")
+      ->capture_default_str();
   app.add_option("--moves", moves)->capture_default_str();
   app.add_option("--move-deg", move_deg)->capture_default_str();
   app.add_option("--frames", frames, "colour frames of the rigd memory scan")->capture_default_str();
@@ -243,8 +260,10 @@ int main(int argc, char** argv) {
     std::cerr << s.ToString() << "\n";
     return 2;
   }
-  er::BenchSequencer(config, 640, 480, stops, spool);
-  er::BenchSequencer(config, 1280, 960, stops, spool);
+  er::BenchSequencer(config, 640, 480, rt_stops, spool, /*real_motion=*/true);
+  er::BenchSequencer(config, 1280, 960, rt_stops, spool, /*real_motion=*/true);
+  er::BenchSequencer(config, 640, 480, stops, spool, /*real_motion=*/false);
+  er::BenchSequencer(config, 1280, 960, stops, spool, /*real_motion=*/false);
   er::BenchStepper(config, moves, move_deg);
   if (!skip_rigd) {
     nlohmann::json j;

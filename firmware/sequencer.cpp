@@ -125,6 +125,10 @@ ScanResult Sequencer::Run(const std::string& profile_name) {
 
   s = rec.Begin(config_, profile_name, pit->second);
   if (s.ok()) s = RunPasses(pit->second, rec, result);
+  // Frames still being written count only once durable; a write that fails now faults the scan
+  // like one that failed mid-pass (an abort stays an abort only if nothing was lost).
+  Status fs = rec.Flush();
+  if (!fs.ok() && (s.ok() || s.code() == Code::kAborted)) s = fs;
 
   ScanState final_state = s.ok()                        ? ScanState::kDone
                           : s.code() == Code::kAborted ? ScanState::kAborted
@@ -146,6 +150,7 @@ ScanResult Sequencer::Run(const std::string& profile_name) {
   // again here, and then there is nothing more to record.
   if (rec.messages() > 0) {
     Status as = SpoolAttachments(rec);
+    if (as.ok()) as = rec.Flush().Prefixed("attachments");
     if (!as.ok()) {
       L()->error("attachments: {}", as.ToString());
       if (final_state == ScanState::kDone) {
@@ -243,8 +248,7 @@ Status Sequencer::RangePass(const PassConfig& pass, SessionRecorder& rec) {
     tag.pixel_format = "PLY";
     tag.width = cap.scan.cols;
     tag.height = cap.scan.rows;
-    const std::vector<std::uint8_t> ply = RangeScanPlyBytes(cap.scan);
-    ER_RETURN_IF_ERROR(rec.AddFrame(tag, ply));
+    ER_RETURN_IF_ERROR(rec.AddFrame(tag, RangeScanPlyBytes(cap.scan)));
     if (on_frame_) on_frame_(tag);
   }
   return Status::Ok();
@@ -331,7 +335,7 @@ Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id,
     tag.pixel_format = frame.pixel_format;
     tag.width = frame.width;
     tag.height = frame.height;
-    s = rec.AddFrame(tag, frame.data);
+    s = rec.AddFrame(tag, std::move(frame.data));  // the writer thread owns the buffer now
     if (s.ok() && on_frame_) on_frame_(tag);
   }
   Status stop = dev_.camera->Stop();

@@ -54,7 +54,9 @@ class Sequencer {
   ScanResult Run(const std::string& profile_name);
 
   ScanState state() const { return state_.load(); }
-  // Called after each spooled frame with its tag (progress display; tests abort mid-scan).
+  // Called with each frame's tag once it is handed to the spool writer, in the sequencer's
+  // thread (progress display; tests abort mid-scan). ScanResult::frames counts only the frames
+  // that became durable.
   void SetFrameObserver(std::function<void(const FrameTag&)> fn) { on_frame_ = std::move(fn); }
   // Called on every state change, in the sequencer's thread (the status LED follows it).
   void SetStateObserver(std::function<void(ScanState)> fn) { on_state_ = std::move(fn); }

@@ -43,15 +43,48 @@ int FrameCounts::Of(Pass p) const {
 }
 
 SessionRecorder::SessionRecorder(er::Spool& spool, std::function<void()> notify,
-                                 std::string session_id)
-    : spool_(spool), notify_(std::move(notify)), session_id_(std::move(session_id)) {}
+                                 std::string session_id, SpoolWriterOptions writer)
+    : spool_(spool),
+      notify_(std::move(notify)),
+      session_id_(std::move(session_id)),
+      writer_(spool, writer) {}
+
+FrameCounts SessionRecorder::frames() const {
+  std::lock_guard<std::mutex> lock(frames_mu_);
+  return frames_;
+}
+
+Status SessionRecorder::Rewind(Status error) {
+  next_seq_ = writer_.ClearError();
+  return error;
+}
+
+SpoolWriter::Durable SessionRecorder::OnDurable(const Pass* pass) {
+  const bool counts_frame = pass != nullptr;
+  const Pass kind = counts_frame ? *pass : Pass::kColour;
+  return [this, counts_frame, kind] {
+    if (counts_frame) {
+      std::lock_guard<std::mutex> lock(frames_mu_);
+      frames_.Add(kind);
+    }
+    ++durable_;
+    if (notify_) notify_();
+  };
+}
 
 Status SessionRecorder::Put(MessageType type, const nlohmann::json& tag,
-                            std::span<const std::uint8_t> payload) {
-  const std::vector<std::uint8_t> prefix = EncodePrefix(type, tag.dump(), payload);
-  ER_RETURN_IF_ERROR(spool_.Put(session_id_, next_seq_, type, prefix, payload));
+                            std::vector<std::uint8_t> payload, const Pass* pass) {
+  std::vector<std::uint8_t> prefix = EncodePrefix(type, tag.dump(), payload);
+  Status s = writer_.Submit(session_id_, next_seq_, type, std::move(prefix), std::move(payload),
+                            OnDurable(pass));
+  if (!s.ok()) return Rewind(s);
   ++next_seq_;
-  if (notify_) notify_();
+  return Status::Ok();
+}
+
+Status SessionRecorder::Flush() {
+  Status s = writer_.Flush();
+  if (!s.ok()) return Rewind(s);
   return Status::Ok();
 }
 
@@ -75,38 +108,54 @@ Status SessionRecorder::Begin(const RigConfig& config, const std::string& profil
                         {"calibration", config.calibration.ToJson()},
                         {"passes", passes}};
   const std::string text = config.source.dump(2);
-  return Put(MessageType::kSessionStart, tag,
-             {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+  ER_RETURN_IF_ERROR(Put(MessageType::kSessionStart, tag,
+                         std::vector<std::uint8_t>(text.begin(), text.end())));
+  return Flush();  // a spool that cannot take the start fails the scan before anything moves
 }
 
 Status SessionRecorder::AddFrame(FrameTag tag, std::span<const std::uint8_t> payload) {
+  return AddFrame(std::move(tag), std::vector<std::uint8_t>(payload.begin(), payload.end()));
+}
+
+Status SessionRecorder::AddFrame(FrameTag tag, std::vector<std::uint8_t>&& payload) {
   tag.session_id = session_id_;
   tag.seq = next_seq_;
-  tag.payload_crc32c = Crc32c(0, payload.data(), payload.size());
-  ER_RETURN_IF_ERROR(Put(MessageType::kFrame, tag.ToJson(), payload));
-  frames_.Add(tag.pass);
+  const Pass pass = tag.pass;
+  // The checksums and the tag are made in the writer thread, off the sequencer's time.
+  auto make_prefix = [tag = std::move(tag)](std::span<const std::uint8_t> p) mutable {
+    tag.payload_crc32c = Crc32c(0, p.data(), p.size());
+    return EncodePrefix(MessageType::kFrame, tag.ToJson().dump(), p);
+  };
+  Status s = writer_.Submit(session_id_, next_seq_, MessageType::kFrame, std::move(make_prefix),
+                            std::move(payload), OnDurable(&pass));
+  if (!s.ok()) return Rewind(s);
+  ++next_seq_;
   return Status::Ok();
 }
 
 Status SessionRecorder::AddAttachment(const std::string& name,
                                       std::span<const std::uint8_t> bytes) {
   nlohmann::json tag = {{"session_id", session_id_}, {"seq", next_seq_}, {"name", name}};
-  return Put(MessageType::kAttachment, tag, bytes);
+  return Put(MessageType::kAttachment, tag, std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
 }
 
 Status SessionRecorder::End(const std::string& status, const std::string& reason,
                             const nlohmann::json& extra) {
+  // The end's counts are of durable frames only.
+  ER_RETURN_IF_ERROR(Flush());
+  const FrameCounts counts = frames();
   nlohmann::json tag = {
       {"session_id", session_id_},
       {"seq", next_seq_},
       {"status", status},
       {"reason", reason},
       {"frames",
-       {{"range", frames_.range}, {"colour", frames_.colour}, {"calibration", frames_.calibration}}},
+       {{"range", counts.range}, {"colour", counts.colour}, {"calibration", counts.calibration}}},
       {"messages", next_seq_ + 1}};
   if (extra.is_object())
     for (const auto& [k, v] : extra.items()) tag.emplace(k, v);
-  return Put(MessageType::kSessionEnd, tag, {});
+  ER_RETURN_IF_ERROR(Put(MessageType::kSessionEnd, tag, {}));
+  return Flush();
 }
 
 }  // namespace er
