@@ -80,6 +80,7 @@ Status StepperTurntable::Play(int dir, const std::vector<Nanos>& times,
     // the driver its minimum pulse width, or the step may be lost.
     const Nanos high_at = std::max(t, clock_.Now());
     position_ += dir;
+    ++unchecked_;
     last_step_ns_ = t;
     clock_.SleepUntil(high_at + pulse_ns);
     ER_RETURN_IF_ERROR(step_->Set(false).Prefixed("turntable step"));
@@ -106,6 +107,10 @@ void StepperTurntable::CheckIndexEdges(int dir, Nanos step_ns) {
                                         static_cast<double>(microsteps_per_rev_));
     const long long error = at - (expected + revs * microsteps_per_rev_);
     ++index_checks_;
+    unchecked_ = 0;
+    Log("stepper")->debug("index edge moving {} at count {} (expected {}): off by {} microsteps",
+                          dir > 0 ? "up" : "down", at, expected + revs * microsteps_per_rev_,
+                          error);
     if (std::llabs(error) <= index_tolerance_) continue;
     missed_ += std::llabs(error);
     ++index_corrections_;
@@ -135,6 +140,8 @@ Status StepperTurntable::MoveTo(double angle_deg) {
   if (halted_) return {Code::kAborted, "turntable halted"};
   if (!enabled_) return {Code::kInvalidArgument, "turntable: motor disabled (Enable first)"};
   const long long target = std::llround(angle_deg * microsteps_per_deg_);
+  if (target != position_.load())
+    ER_RETURN_IF_ERROR(CheckBeforeReversal(target > position_.load() ? +1 : -1));
   // An index correction during a move leaves the count short of (or past) the target; the
   // next moves finish the job from the corrected count.
   for (int attempt = 0; attempt < 4; ++attempt) {
@@ -158,12 +165,45 @@ Status StepperTurntable::MoveSteps(long long target, double angle_deg) {
             "turntable: a move to " + std::to_string(angle_deg) + " deg takes " +
                 std::to_string(ToMs(planned)) + " ms, over timeout_ms"};
   }
+  Log("stepper")->debug("move {} -> {} microsteps ({:.3f} deg)", position_.load(), target,
+                        angle_deg);
   const Nanos start = clock_.Now();
   ER_RETURN_IF_ERROR(Run(delta > 0 ? +1 : -1, times, nullptr, /*check_index=*/true));
   const Nanos took = clock_.Now() - start;
   if (took > timeout) {
     return {Code::kFault, "turntable: move took " + std::to_string(ToMs(took)) +
                               " ms, over timeout_ms (step thread starved?)"};
+  }
+  return Status::Ok();
+}
+
+Status StepperTurntable::CheckBeforeReversal(int dir) {
+  if (!index_ || !homed_ || dir_level_ == 0 || dir == dir_level_) return Status::Ok();
+  if (unchecked_ <= std::llround(kReversalCheckDeg * microsteps_per_deg_)) return Status::Ok();
+  const int old_dir = dir_level_;
+  const long long pos = position_.load();
+  const long long edge = old_dir > 0 ? index_up_ : index_down_;
+  // The next place, on in the old direction, where the count says the index asserts.
+  const long long revs = static_cast<long long>(
+      std::floor(static_cast<double>(pos - edge) / static_cast<double>(microsteps_per_rev_)));
+  long long next = edge + revs * microsteps_per_rev_;  // <= pos
+  if (old_dir > 0 && next <= pos) next += microsteps_per_rev_;
+  if (old_dir < 0 && next == pos) next -= microsteps_per_rev_;
+  // Past it by more than the count can plausibly be off, so the edge is met on the way.
+  const long long margin =
+      std::max(std::llround(2.0 * microsteps_per_deg_), 4 * index_tolerance_ + 1);
+  const long long via = next + old_dir * margin;
+  const double via_deg = static_cast<double>(via) / microsteps_per_deg_;
+  Log("stepper")->debug("reversing after {:.1f} deg without an index check: on to the index at "
+                        "{:.1f} deg first",
+                        static_cast<double>(unchecked_) / microsteps_per_deg_, via_deg);
+  const int checks = index_checks_.load();
+  ER_RETURN_IF_ERROR(MoveSteps(via, via_deg));
+  if (index_checks_.load() == checks) {
+    return {Code::kFault, "turntable: no index edge within " +
+                              std::to_string(static_cast<double>(margin) / microsteps_per_deg_) +
+                              " deg of where the step count put it (sensor failed, or the table "
+                              "lost more steps than that)"};
   }
   return Status::Ok();
 }
@@ -216,6 +256,7 @@ Status StepperTurntable::Home() {
   index_up_ = entry + shift;
   index_down_ = down + shift;
   position_ = exit + shift;
+  unchecked_ = 0;
   homed_ = true;
   Log("stepper")->debug("homed: index window {} microsteps wide; asserts at {} going up, {} "
                         "going down",

@@ -8,7 +8,10 @@
 // Lost steps: homing learns where the index edge lies in each direction; every index edge met
 // during a move is compared with the step count there (once per revolution), a difference over
 // index_tolerance_deg is logged, counted (MissedSteps) and the count corrected to the index,
-// and the move finishes at the commanded angle of the corrected count.
+// and the move finishes at the commanded angle of the corrected count. Steps lost before a
+// reversal and steps lost after it cancel at the next crossing (the count is then right, but
+// the losses go unseen), so a move that reverses after more than kReversalCheckDeg of travel
+// since the last check first runs on to the index in the old direction, and is checked there.
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -28,6 +31,8 @@ class StepperTurntable final : public Turntable {
   static constexpr double kHomingSpeedDps = 15.0;
   // The index must show up within this much travel, or homing fails.
   static constexpr double kHomingSearchDeg = 370.0;
+  // A reversal after more unchecked travel than this is preceded by an index check.
+  static constexpr double kReversalCheckDeg = 180.0;
 
   // `index` may be null (the table then has no home). The config is trusted (validated at load).
   StepperTurntable(const TurntableConfig& config, std::unique_ptr<DigitalOutput> step,
@@ -72,6 +77,9 @@ class StepperTurntable final : public Turntable {
   void DrainIndexEdges();
   // One trapezoidal move of the count to `target` (microsteps).
   Status MoveSteps(long long target, double angle_deg);
+  // Before a move in direction `dir`: runs on to the index in the old direction when the move
+  // reverses after more than kReversalCheckDeg of unchecked travel; kFault when no index shows.
+  Status CheckBeforeReversal(int dir);
   // Steps at the homing rate until the index reads `want`; kFault when it never does.
   Status CrawlUntilIndex(int dir, bool want);
 
@@ -91,6 +99,7 @@ class StepperTurntable final : public Turntable {
   long long index_up_ = 0, index_down_ = 0;
   long long microsteps_per_rev_ = 0;
   long long index_tolerance_ = 0;       // microsteps
+  long long unchecked_ = 0;             // microsteps travelled since the last index check
   std::atomic<long long> missed_{0};
   std::atomic<int> index_checks_{0}, index_corrections_{0};
   std::vector<Nanos>* trace_ = nullptr;

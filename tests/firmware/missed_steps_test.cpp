@@ -33,10 +33,10 @@ nlohmann::json Attachment(const std::vector<Message>& msgs, const std::string& n
   return {};
 }
 
-// DISABLED: a known failure, kept visible rather than loosened: 55 of 72 lost steps are found;
-// the upward index crossing of the range move from -340 to 20 deg (after a long downward move)
-// logs no correction. Issue 6 tracks it.
-TEST(MissedSteps, DISABLED_FoundAtTheIndexEveryRevolutionAndEveryFrameCarriesTheTrueAngle) {
+// The range move down to -340 deg loses steps after its only index crossing; the move back up
+// loses as many before it, so the two cancel at that crossing. The stepper therefore checks at
+// the index before reversing after a long unchecked run (StepperTurntable::kReversalCheckDeg).
+TEST(MissedSteps, FoundAtTheIndexEveryRevolutionAndEveryFrameCarriesTheTrueAngle) {
   test::SimRig rig;
   nlohmann::json j = test::SmallSimConfigJson(rig.tmp.path() + "/spool");
   j["sim"]["miss_step_every"] = 700;
