@@ -577,9 +577,12 @@ Status GrblTurntable::WaitMotion(double from, double target, bool& at_target) {
           at_target = idle_here >= 2;
           return Status::Ok();
         }
-        // Idle but no barrier ok: it was lost, or the dwell itself was damaged into a long one.
-        // Another dwell is harmless; its ok comes once the board is through.
-        if (!barrier && idle_since != 0 && now - idle_since > reply) {
+        // Idle but no barrier ok: it was lost, or the dwell itself was damaged into a long one
+        // (a lost '.' makes "G4 P001", a 1 s dwell that holds every line behind it). Another
+        // dwell is harmless; its ok comes once the board is through. The wait doubles with each
+        // resend, so a damaged dwell of seconds is ridden out within the bounded retries.
+        const Nanos wait_for = reply * (Nanos{1} << std::min(barrier_resends, 6));
+        if (!barrier && idle_since != 0 && now - idle_since > wait_for) {
           if (barrier_resends++ >= options_.retries)
             return {Code::kFault, "GRBL on " + port_->Name() + " never acknowledged the G4 barrier"};
           {

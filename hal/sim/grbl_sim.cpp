@@ -72,6 +72,7 @@ Status ParseGrblSimSpec(const std::string& spec, GrblSimOptions& out) {
     if (key == "drop") out.drop_probability = v;
     else if (key == "garble") out.garble_probability = v;
     else if (key == "silent_after") out.silent_after_lines = static_cast<int>(v);
+    else if (key == "silent_after_moves") out.silent_after_moves = static_cast<int>(v);
     else if (key == "alarm_after") out.alarm_after_moves = static_cast<int>(v);
     else if (key == "alarm") out.alarm_code = static_cast<int>(v);
     else if (key == "homing") out.homing_enabled = v != 0;
@@ -492,6 +493,8 @@ struct GrblSim::Impl {
       planner.pop_front();
       block_active = false;
       ++counters.moves_completed;
+      if (opt.silent_after_moves >= 0 && counters.moves_completed >= opt.silent_after_moves)
+        counters.silent = true;
     }
   }
 };

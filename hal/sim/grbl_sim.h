@@ -32,6 +32,9 @@ struct GrblSimOptions {
   double drop_probability = 0.0;       // each byte, either direction, is lost with this probability
   double garble_probability = 0.0;     // each line sent is damaged (1-3 bytes replaced)
   int silent_after_lines = -1;         // stops answering after this many received lines; -1: never
+  int silent_after_moves = -1;         // stops answering once this many moves completed; -1: never
+                                       // (unlike lines, independent of how many resends the link
+                                       // needed first)
   int alarm_after_moves = -1;          // after this many completed moves the next one raises
                                        // ALARM:alarm_code halfway; -1: never
   int alarm_code = 1;                  // 1 = hard limit
@@ -39,7 +42,7 @@ struct GrblSimOptions {
   Status Check() const;
 };
 
-// "sim:grbl" or "sim:grbl?drop=0.01&garble=0.05&silent_after=40&alarm_after=5&alarm=1&homing=1
+// "sim:grbl" or "sim:grbl?drop=0.01&garble=0.05&silent_after=40&silent_after_moves=3&alarm_after=5&alarm=1&homing=1
 // &seed=7" (the port string of a rig-config). Keys set the fields above; unknown keys are errors.
 Status ParseGrblSimSpec(const std::string& spec, GrblSimOptions& out);
 bool IsGrblSimSpec(const std::string& port);

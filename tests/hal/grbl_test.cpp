@@ -237,6 +237,29 @@ TEST(GrblTurntable, SilenceAfterNLinesWhileMoving) {
               s.message().c_str());
 }
 
+TEST(GrblTurntable, SilenceAfterNMovesFromTheSpec) {
+  const TurntableConfig t = TableConfig();
+  sim::GrblSimOptions b = BoardFor(t);
+  ASSERT_TRUE(sim::ParseGrblSimSpec("sim:grbl?silent_after_moves=2&seed=3", b).ok());
+  EXPECT_EQ(b.silent_after_moves, 2);
+  Rig rig;
+  ASSERT_TRUE(OpenRig(b, t, FastOptions(), rig).ok());
+  // Two moves complete and settle; the board dies as the second ends, so the third faults.
+  Status s = Status::Ok();
+  int settled_moves = 0;
+  for (int i = 1; i <= 4 && s.ok(); ++i) {
+    s = rig.table->MoveTo(20.0 * i);
+    Nanos settled = 0;
+    if (s.ok()) s = rig.table->WaitSettled(settled);
+    if (s.ok()) ++settled_moves;
+  }
+  EXPECT_EQ(s.code(), Code::kFault) << s.ToString();
+  EXPECT_LE(settled_moves, 2);
+  EXPECT_GE(settled_moves, 1);
+  EXPECT_EQ(rig.board->GetCounters().moves_completed, 2);
+  EXPECT_TRUE(rig.board->GetCounters().silent);
+}
+
 TEST(GrblTurntable, AlarmMidScanIsAFaultNamingTheAlarm) {
   const TurntableConfig t = TableConfig();
   sim::GrblSimOptions board = BoardFor(t);

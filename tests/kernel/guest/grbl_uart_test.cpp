@@ -97,8 +97,9 @@ TEST(GuestGrbl, SilentBoardIsAFaultNotAHang) {
   ASSERT_TRUE(OpenTable(table).ok());
   Status s = Status::Ok();
   const Nanos t0 = SystemClock().Now();
-  // The host goes silent after 60 received lines: well past the handshake (which may need a few
-  // resends on an emulated UART), well before 80 moves end.
+  // The host goes silent once 3 moves completed: past the handshake however many resends the
+  // emulated UART needed (a count of lines was not: the handshake once used up 60), well before
+  // 80 moves end.
   for (int i = 1; i <= 80 && s.ok(); ++i) {
     s = table->MoveTo(10.0 * (i % 36));
     Nanos settled = 0;
