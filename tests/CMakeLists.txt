@@ -32,6 +32,10 @@ file(GLOB ER_GUEST_TEST_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernel
 add_executable(guest_tests ${ER_GUEST_TEST_SRC})
 target_link_libraries(guest_tests PRIVATE er_hal_gpiod er_hal_drivers er_hal_serial er_hal_grbl
                       er_hal_v4l2 GTest::gtest GTest::gtest_main)
+# The index-sensor emulator, run in the guest beside rigd by the scan group.
+add_executable(guest_index_emu ${CMAKE_CURRENT_SOURCE_DIR}/kernel/guest-tools/index_emu.cpp)
+target_include_directories(guest_index_emu PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(guest_index_emu PRIVATE Threads::Threads)
 add_executable(grbl_sim_host ${CMAKE_CURRENT_SOURCE_DIR}/kernel/host/grbl_sim_host.cpp)
 target_link_libraries(grbl_sim_host PRIVATE er_hal_sim)
 foreach(group gpio v4l2 serial scan)

@@ -35,6 +35,7 @@ stage() {
 run_in_guest() {  # ARGS of the guest_tests binary
   cat > "$share/run.sh" <<EOF
 export ER_LOG=warn
+echo "ER-GUEST-UPTIME \$(cat /proc/uptime)"
 /mnt/host/lib/ld-linux-x86-64.so.2 --library-path /mnt/host/lib /mnt/host/bin/guest_tests $*
 EOF
 }
@@ -75,7 +76,7 @@ case "$group" in
     declare -A test=([clean]=CleanLinkHandshakeAndScan [lossy]=LossyLinkIsRiddenOut
                      [silent]=SilentBoardIsAFaultNotAHang [alarm]=AlarmMidScanIsReported)
     declare -A spec=([clean]="sim:grbl?seed=3" [lossy]="sim:grbl?drop=0.005&garble=0.03&seed=5"
-                     [silent]="sim:grbl?silent_after=60&seed=7" [alarm]="sim:grbl?alarm_after=2&seed=9")
+                     [silent]="sim:grbl?silent_after_moves=3&seed=7" [alarm]="sim:grbl?alarm_after=2&seed=9")
     for c in clean lossy silent alarm; do
       # The simulator's defaults (3200 steps and 600 deg/s per turn) match the guest test's table.
       fifo="$share/out/$c.stdin"
@@ -103,7 +104,7 @@ EOF
     done
     ;;
   scan)
-    stage "$bin/guest_tests" "$bin/rigd"
+    stage "$bin/guest_tests" "$bin/rigd" "$bin/guest_index_emu"
     "$here/guest-scan.sh" "$here" "$bin" "$guest" "$share"
     ;;
   *) echo "run-tier.sh: unknown group $group" >&2; exit 2 ;;

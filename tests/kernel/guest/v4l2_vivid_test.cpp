@@ -9,7 +9,11 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <map>
 #include <string>
 
 #include "common/clock.h"
@@ -119,6 +123,80 @@ TEST(GuestV4l2, SurvivesAStreamRestart) {
   ASSERT_TRUE(cam->Start().ok());
   CaptureRun(*cam, 10);
   ASSERT_TRUE(cam->Stop().ok());
+}
+
+// Every control the node offers (VIDIOC_QUERYCTRL with V4L2_CTRL_FLAG_NEXT_CTRL), by id; the
+// list goes to the console so the closing note can name what vivid offers.
+std::map<std::uint32_t, v4l2_queryctrl> EnumerateControls(const std::string& node) {
+  std::map<std::uint32_t, v4l2_queryctrl> out;
+  const int fd = ::open(node.c_str(), O_RDWR | O_NONBLOCK);
+  if (fd < 0) return out;
+  v4l2_queryctrl q{};
+  q.id = V4L2_CTRL_FLAG_NEXT_CTRL;
+  while (::ioctl(fd, VIDIOC_QUERYCTRL, &q) == 0) {
+    if (q.type != V4L2_CTRL_TYPE_CTRL_CLASS && !(q.flags & V4L2_CTRL_FLAG_DISABLED)) {
+      out[q.id] = q;
+      std::printf("[vivid-ctrl] 0x%08x %-28s type %u  %d..%d step %d default %d\n", q.id,
+                  reinterpret_cast<const char*>(q.name), q.type, q.minimum, q.maximum, q.step,
+                  q.default_value);
+    }
+    q.id |= V4L2_CTRL_FLAG_NEXT_CTRL;
+  }
+  ::close(fd);
+  return out;
+}
+
+// The value the driver holds, read on a second file handle both ways (G_CTRL and G_EXT_CTRLS).
+bool ReadControl(const std::string& node, std::uint32_t id, std::int32_t& value) {
+  const int fd = ::open(node.c_str(), O_RDWR | O_NONBLOCK);
+  if (fd < 0) return false;
+  v4l2_control c{};
+  c.id = id;
+  v4l2_ext_control e{};
+  e.id = id;
+  v4l2_ext_controls ec{};
+  ec.which = V4L2_CTRL_WHICH_CUR_VAL;
+  ec.count = 1;
+  ec.controls = &e;
+  const bool ok = ::ioctl(fd, VIDIOC_G_CTRL, &c) == 0 && ::ioctl(fd, VIDIOC_G_EXT_CTRLS, &ec) == 0;
+  ::close(fd);
+  EXPECT_EQ(c.value, e.value) << "G_CTRL and G_EXT_CTRLS agree on control 0x" << std::hex << id;
+  value = c.value;
+  return ok;
+}
+
+// vivid offers GAIN (with AUTOGAIN in an auto cluster; while AUTOGAIN is on, reading GAIN gives
+// a volatile, clock-derived value). The backend maps camera.gain onto GAIN with the control's
+// default as unity; the driver must hold exactly that value, with AUTOGAIN off, before and while
+// streaming. A gain past the control's range is clamped to its maximum.
+TEST(GuestV4l2, GainControlIsSetAndReadBack) {
+  REQUIRE_VIVID();
+  const auto ctrls = EnumerateControls(node);
+  ASSERT_TRUE(ctrls.count(V4L2_CID_GAIN)) << "vivid offers GAIN";
+  ASSERT_TRUE(ctrls.count(V4L2_CID_AUTOGAIN)) << "vivid offers AUTOGAIN";
+  const v4l2_queryctrl& g = ctrls.at(V4L2_CID_GAIN);
+  ASSERT_GT(g.default_value, 0);
+  for (double gain : {1.5, 0.37, 1.0, 3.0}) {
+    SCOPED_TRACE("camera.gain " + std::to_string(gain));
+    CameraConfig c = Config(node);
+    c.gain = gain;
+    const std::int32_t want = std::clamp<std::int32_t>(
+        static_cast<std::int32_t>(std::lround(gain * g.default_value)), g.minimum, g.maximum);
+    std::unique_ptr<Camera> cam;
+    ASSERT_TRUE(v4l2::V4l2Camera::Open(c, cam).ok());
+    const Status s = cam->Configure(Settings(c));
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    std::int32_t v = -1, autogain = -1;
+    ASSERT_TRUE(ReadControl(node, V4L2_CID_AUTOGAIN, autogain));
+    ASSERT_TRUE(ReadControl(node, V4L2_CID_GAIN, v));
+    EXPECT_EQ(autogain, 0) << "auto gain off";
+    EXPECT_EQ(v, want) << "GAIN read back";
+    ASSERT_TRUE(cam->Start().ok());
+    CaptureRun(*cam, 3);
+    ASSERT_TRUE(ReadControl(node, V4L2_CID_GAIN, v));
+    EXPECT_EQ(v, want) << "GAIN holds while streaming";
+    ASSERT_TRUE(cam->Stop().ok());
+  }
 }
 
 TEST(GuestV4l2, RefusesASizeTheDeviceCannotGive) {
