@@ -56,6 +56,12 @@ if(ER_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  # The board build must configure without the host's libraries (docs/board.md); a few seconds.
+  if(NOT ER_BOARD_ONLY)
+    add_test(NAME board.configure
+             COMMAND sh -c "rm -rf '${PROJECT_BINARY_DIR}/board-check' && '${CMAKE_COMMAND}' -S '${PROJECT_SOURCE_DIR}' -B '${PROJECT_BINARY_DIR}/board-check' -G '${CMAKE_GENERATOR}' -DER_BOARD_ONLY=ON -DER_WITH_SIM_RENDERER=OFF -DER_BUILD_TESTS=OFF")
+    set_tests_properties(board.configure PROPERTIES LABELS board TIMEOUT 120)
+  endif()
 endif()
 if(ER_BUILD_BENCH AND NOT ER_BOARD_ONLY)
   add_subdirectory(bench)
