@@ -17,10 +17,12 @@ int main(int argc, char** argv) {
   const er::Model m = er::ReadModel(argv[1]);
   double values = 0;
   for (const auto& c : m.cells) values += double(c.basis.rows()) * c.basis.dims();
-  struct Mode { const char* name; const char* quant; int mean_bits, v_bits, g_bits; };
+  struct Mode { const char* name; const char* quant; int mean_bits, v_bits, g_bits; double quant_error = 0; };
   const Mode modes[] = {{"f32z", "f32z", -1, -1, -1}, {"q16", "q16", -1, -1, -1}, {"q8", "q8", -1, -1, -1},
                         {"q8 mean16", "q8", 16, -1, -1}, {"q8 G16", "q8", -1, -1, 16},
-                        {"q8 mean16 G16", "q8", 16, -1, 16}};
+                        {"q8 mean16 G16", "q8", 16, -1, 16}, {"q8 qe0.25", "q8", -1, -1, -1, 0.25},
+                        {"q8 qe0.5", "q8", -1, -1, -1, 0.5}, {"q8 qe1", "q8", -1, -1, -1, 1.0},
+                        {"q16 qe0.5", "q16", -1, -1, -1, 0.5}};
   std::printf("{\"input\": \"%s\", \"input_bytes\": %zu, \"cells\": %zu, \"values\": %.0f, \"modes\": [", argv[1],
               static_cast<std::size_t>(std::filesystem::file_size(argv[1])), m.cells.size(), values);
   bool first = true;
@@ -30,6 +32,7 @@ int main(int argc, char** argv) {
     o.mean_bits = mode.mean_bits;
     o.v_bits = mode.v_bits;
     o.g_bits = mode.g_bits;
+    o.quant_error = mode.quant_error;
     const std::vector<std::uint8_t> bytes = er::EncodeModel(m, o);
     const er::Model r = er::DecodeModel(bytes, "recoded");
     double abs = 0;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/log.h"
+#include "host/cells/coverage_mask.h"
 #include "host/cells/parallel.h"
 
 namespace er {
@@ -195,6 +196,8 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
     const auto t_warp = Clock::now();
     for (std::size_t fi = 0; fi < frames.size(); ++fi) {
       const RgbImage image = load(fi);
+      std::vector<float> coverage;
+      if (options.unmix_subsamples > 0) coverage = CoverageMask(caster, frames[fi], options.unmix_subsamples, options.threads);
       std::atomic<std::size_t> dropped{0}, partial{0};
       struct Scratch { std::vector<float> row; std::vector<std::uint8_t> known; };
       std::vector<Scratch> scratch(WorkerCount(options.threads));
@@ -203,7 +206,8 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
         if (sizes.facing[f] == 0) return;
         const CellLayout L = layout_of(f);
         Scratch& s = scratch[w];
-        const int vis = WarpTriangle(mesh, caster, static_cast<int>(f), L, frames[fi], image, s.row, s.known);
+        const int vis = WarpTriangle(mesh, caster, static_cast<int>(f), L, frames[fi], image, s.row, s.known,
+                                     coverage.empty() ? nullptr : &coverage);
         if (vis < 0) return;
         const int N = L.texels();
         if (vis == 0 || vis < options.min_visible * N) {

@@ -67,10 +67,11 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
 // Texel visibility and values of one triangle in one frame, for the tests and the builder:
 // fills `row` (D values, 0..255) and `known` (D flags: texel visible / block has a visible
 // texel); returns the count of visible texels, or -1 when the triangle faces away from the
-// camera or lies outside the image.
+// camera or lies outside the image. With `coverage` (coverage_mask.h, the frame's W x H), image
+// samples next to the silhouette are un-mixed from the background (SampleBilinearCovered).
 int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const CellLayout& layout,
                  const CellFrame& frame, const RgbImage& image, std::vector<float>& row,
-                 std::vector<std::uint8_t>& known);
+                 std::vector<std::uint8_t>& known, const std::vector<float>* coverage = nullptr);
 
 // Fills the entries of X flagged in `missing` (M x D, row-major flags): first each column's mean
 // over its known entries (or the row's band mean); then (iters > 0) each partial row is projected

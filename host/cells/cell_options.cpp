@@ -18,6 +18,8 @@ Status CellOptions::Check() const {
     return {Code::kInvalidArgument, "min_visible must be in [0, 1]"};
   if (impute_iters < 0 || impute_iters > 50)
     return {Code::kInvalidArgument, "impute_iters must be in [0, 50]"};
+  if (unmix_subsamples < 0 || unmix_subsamples > 8)
+    return {Code::kInvalidArgument, "unmix_subsamples must be in [0, 8]"};
   if (threads < 0) return {Code::kInvalidArgument, "threads must be >= 0"};
   if (!(memory_mb >= 16)) return {Code::kInvalidArgument, "memory_mb must be >= 16"};
   if (progress_every < 0) return {Code::kInvalidArgument, "progress_every must be >= 0"};

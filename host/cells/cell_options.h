@@ -27,6 +27,10 @@ struct CellOptions {
   // occluded texels of a kept row are imputed (low rank), poses below it give no row and
   // synthesis falls back to the nearest pose's row (docs/cells.md).
   double min_visible = 0.3;
+  // Un-mix the object's silhouette pixels from the black background before sampling them
+  // (coverage_mask.h; n x n sub-pixel rays per silhouette pixel, 0 = sample pixels as they are).
+  // Right for a black backdrop (the simulated rig's and the paper's); a lit backdrop needs 0.
+  int unmix_subsamples = 2;
   // Low-rank imputation of occluded texels: rounds when most rows are partial (0: per-texel mean).
   int impute_iters = 5;
   // Worker threads; 0 = hardware concurrency.

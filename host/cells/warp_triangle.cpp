@@ -10,7 +10,7 @@ namespace er {
 
 int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const CellLayout& layout,
                  const CellFrame& frame, const RgbImage& image, std::vector<float>& row,
-                 std::vector<std::uint8_t>& known) {
+                 std::vector<std::uint8_t>& known, const std::vector<float>* coverage) {
   const Eigen::Vector3i& f = mesh.faces[face];
   const Eigen::Vector3f v0 = mesh.vertices[f[0]], v1 = mesh.vertices[f[1]], v2 = mesh.vertices[f[2]];
   const Eigen::Matrix3f R = frame.cam_from_world.linear().cast<float>();
@@ -52,6 +52,14 @@ int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const C
     std::fill(cnt, cnt + B, 0.0f);
   }
 
+  if (coverage && coverage->size() != static_cast<std::size_t>(image.width) * image.height)
+    throw Error("WarpTriangle: coverage mask of the wrong size");
+  auto sample = [&](float x, float y, float out[3]) {
+    if (coverage)
+      SampleBilinearCovered(image, *coverage, x, y, out);
+    else
+      SampleBilinear(image, x, y, out);
+  };
   auto project = [&](float b1, float b2, float& x, float& y) {
     const Eigen::Vector3f P = v0 + b1 * e1 + b2 * e2;
     const Eigen::Vector3f pc = R * P + t;
@@ -74,7 +82,7 @@ int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const C
       if (caster.Occluded(C, d, 0.0f, dist * (1.0f - 1e-4f))) continue;
       float rgb[3];
       if (n == 1) {
-        SampleBilinear(image, x, y, rgb);
+        sample(x, y, rgb);
       } else {
         rgb[0] = rgb[1] = rgb[2] = 0;
         for (int qa = 0; qa < n; ++qa) {
@@ -88,7 +96,7 @@ int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const C
             }
             float sx, sy, c[3];
             project(sb1, sb2, sx, sy);
-            SampleBilinear(image, sx, sy, c);
+            sample(sx, sy, c);
             for (int k = 0; k < 3; ++k) rgb[k] += c[k];
           }
         }

@@ -37,6 +37,7 @@ Status EigenOptions::Check() const {
   if (!(eigenratio > 0.0 && eigenratio <= 1.0))
     return {Code::kInvalidArgument, "eigenratio " + std::to_string(eigenratio) + ": expected 0 < T <= 1"};
   if (max_k < 0) return {Code::kInvalidArgument, "max_k must be >= 0 (0 = no limit)"};
+  if (list_eigenvalues < 0) return {Code::kInvalidArgument, "list_eigenvalues must be >= 0"};
   if (!(zero_eigen_rel >= 0.0 && zero_eigen_rel < 1.0))
     return {Code::kInvalidArgument, "zero_eigen_rel: expected 0 <= value < 1"};
   return Status::Ok();
@@ -115,7 +116,7 @@ CellEigenResult CompressCell(const Eigen::Ref<const Eigen::MatrixXf>& X, const E
     auto value = [&](int i) { return std::max(0.0, le.Value(i)); };
     out.total = std::max(0.0, le.Trace());
     k = ChooseK(value, r, out.total, options);
-    const int listed = options.all_eigenvalues ? r : std::min(r, k + 1);
+    const int listed = options.all_eigenvalues ? r : std::min(r, std::max(k + 1, options.list_eigenvalues));
     for (int i = 0; i < listed; ++i) out.eigenvalues.push_back(value(i));
     U = le.Vectors(k);
   }

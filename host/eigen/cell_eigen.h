@@ -56,6 +56,9 @@ struct EigenOptions {
   EigenSolver solver = EigenSolver::kLeading;
   // Return all min(M, D) eigenvalues (Figure 4 style reports), not only the leading ones.
   bool all_eigenvalues = false;
+  // List at least this many leading eigenvalues (clamped to min(M, D)): Figure 4's first d
+  // dimensions without the whole spectrum's bisection; 0 = only the first k + 1.
+  int list_eigenvalues = 0;
 
   Status Check() const;
 };
@@ -74,7 +77,8 @@ struct CellBasis {
 struct CellEigenResult {
   CellBasis basis;
   // Eigenvalues of the Gram matrix, descending, negatives (rounding) clamped to 0: all min(M, D)
-  // with kFull or all_eigenvalues, else the first k + 1 (or fewer when that is all there are).
+  // with kFull or all_eigenvalues, else the first max(k + 1, list_eigenvalues) (or fewer when
+  // that is all there are).
   std::vector<double> eigenvalues;
   // Sum of all eigenvalues (the trace of the Gram matrix): the denominator of Eq. 13.
   double total = 0.0;

@@ -16,7 +16,7 @@ CellResult CompressOne(const CellInput& in, const CompressOptions& options) {
   CellEigenResult e = CompressCell(in.X, options.eigen);
   CellResult r;
   r.ratio = e.ratio;
-  if (options.keep_eigenvalues) r.eigenvalues = std::move(e.eigenvalues);
+  if (options.keep_eigenvalues) r.eigenvalues = std::move(e.eigenvalues), r.eigen_total = e.total;
   r.basis = std::move(e.basis);
   if (options.measure_error) {
     const Eigen::ArrayXXf diff = Synthesize(r.basis).array() - in.X.array();

@@ -36,6 +36,7 @@ struct CompressOptions {
 struct CellResult {
   CellBasis basis;
   std::vector<double> eigenvalues;  // only with keep_eigenvalues
+  double eigen_total = 0.0;         // sum of all eigenvalues (Eq. 13's denominator), with keep_eigenvalues
   double ratio = 1.0;               // Eq. 13 at the chosen k
   double abs_error_sum = 0.0;       // sum |R - X| over the cell (with measure_error)
   double sq_error_sum = 0.0;        // sum (R - X)^2

@@ -61,6 +61,8 @@ Status ModelWriteOptions::Check() const {
   for (int bits : {mean_bits, v_bits, g_bits})
     if (bits != -1 && bits != 0 && bits != 8 && bits != 16)
       return {Code::kInvalidArgument, "array bits " + std::to_string(bits) + ": expected -1, 0, 8 or 16"};
+  if (!(quant_error >= 0.0 && quant_error < 64.0))
+    return {Code::kInvalidArgument, "quant_error: expected 0 <= value < 64"};
   if (zstd_level < 1 || zstd_level > ZSTD_maxCLevel())
     return {Code::kInvalidArgument, "zstd_level " + std::to_string(zstd_level) + ": expected 1.." +
                                         std::to_string(ZSTD_maxCLevel())};
@@ -79,7 +81,7 @@ std::vector<std::uint8_t> EncodeModel(const Model& model, const ModelWriteOption
   ByteWriter bw(body);
   for (const ModelCell& c : model.cells) {
     CheckCell(c, model.pose_count);
-    model_record::PutCellV2(bw, c, model.pose_count, bits);
+    model_record::PutCellV2(bw, c, model.pose_count, bits, options.quant_error);
   }
   const std::uint64_t raw_len = body.size();
   if (options.encoding.zstd) {

@@ -78,6 +78,11 @@ struct ModelWriteOptions {
   int mean_bits = -1;
   int v_bits = -1;
   int g_bits = -1;
+  // Quantised storage only: RMS error per synthesised value (0..255) that quantising a cell's V
+  // and G may add, split evenly over its 2k columns; a column's step is the larger of this
+  // budget's and its code width's (range / levels), so low-variance dimensions get fewer
+  // distinct codes and zstd fewer bits. 0 = the code width alone. Readers need no change.
+  double quant_error = 0.0;
 
   Status Check() const;
 };

@@ -22,7 +22,9 @@ struct ArrayBits {
 };
 ArrayBits DefaultBits(ModelStorage s);
 
-void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, const ArrayBits& bits);
+// quant_error: ModelWriteOptions::quant_error (0 = steps from the code width alone).
+void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, const ArrayBits& bits,
+               double quant_error = 0.0);
 ModelCell GetCellV2(ByteReader& r, std::uint32_t pose_count, const std::string& name);
 
 }  // namespace er::model_record

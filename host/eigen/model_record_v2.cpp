@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "host/eigen/model_record.h"
@@ -102,7 +103,9 @@ std::vector<std::uint32_t> GetPoses(ByteReader& r, std::uint64_t M, std::uint32_
 
 // An array: u8 bits (0 = float32, 8, 16); float32 column-major, or per column (f32 offset,
 // f32 step, u8 mode) then the codes column-major, as byte planes (low bytes, then high bytes).
-void PutArray(ByteWriter& w, const float* data, std::size_t rows, std::size_t cols, int bits) {
+// min_step(j): the coarsest step column j may take (0 = from the code width alone).
+void PutArray(ByteWriter& w, const float* data, std::size_t rows, std::size_t cols, int bits,
+              const std::function<double(std::size_t)>& min_step = {}) {
   w.Put<std::uint8_t>(static_cast<std::uint8_t>(bits));
   if (bits == 0) {
     w.PutArray<float>(std::span<const float>(data, rows * cols));
@@ -113,7 +116,9 @@ void PutArray(ByteWriter& w, const float* data, std::size_t rows, std::size_t co
   for (std::size_t j = 0; j < cols; ++j) {
     const float* col = data + j * rows;
     const float lo = *std::min_element(col, col + rows), hi = *std::max_element(col, col + rows);
-    const float step = static_cast<float>((static_cast<double>(hi) - lo) / levels);
+    const double floor_step = min_step ? min_step(j) : 0.0;
+    const float step = static_cast<float>(std::max((static_cast<double>(hi) - lo) / levels,
+                                                   hi > lo ? floor_step : 0.0));
     for (std::size_t i = 0; i < rows; ++i) {
       const double c = step > 0 ? std::round((col[i] - static_cast<double>(lo)) / step) : 0.0;
       codes[i] = static_cast<std::uint32_t>(std::clamp(c, 0.0, levels));
@@ -183,7 +188,8 @@ ArrayBits DefaultBits(ModelStorage s) {
   return {};
 }
 
-void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, const ArrayBits& bits) {
+void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, const ArrayBits& bits,
+               double quant_error) {
   const auto& b = c.basis;
   for (std::uint64_t v : {std::uint64_t{c.cell_id}, std::uint64_t(b.rows()), std::uint64_t(b.dims()),
                           std::uint64_t(b.k()), std::uint64_t(b.mean.size()), std::uint64_t(c.extra.size())})
@@ -191,8 +197,24 @@ void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, cons
   PutPoses(w, c.poses, pose_count);
   for (auto e : c.extra) w.PutVarint(ZigZag(e));
   PutArray(w, b.mean.data(), b.mean.size(), 1, bits.mean);
-  PutArray(w, b.V.data(), static_cast<std::size_t>(b.V.rows()), static_cast<std::size_t>(b.V.cols()), bits.V);
-  PutArray(w, b.G.data(), static_cast<std::size_t>(b.G.rows()), static_cast<std::size_t>(b.G.cols()), bits.G);
+  // The error budget per value, sigma^2 = quant_error^2 / (2k) per column (uniform rounding
+  // has variance step^2 / 12): a step s in G's column j moves row m by s * V_j (unit norm), so
+  // D values by s^2 / (12 D) each on average; a step s in V's column j moves each value by
+  // s * g_mj, on average s^2 * mean(g_j^2) / 12.
+  const double k = b.k(), D = b.dims(), M = b.rows();
+  const double sigma = k > 0 ? quant_error / std::sqrt(2.0 * k) : 0.0;
+  std::function<double(std::size_t)> v_step, g_step;
+  if (sigma > 0) {
+    g_step = [&](std::size_t) { return sigma * std::sqrt(12.0 * D); };
+    v_step = [&](std::size_t j) {
+      const double ms = b.G.col(static_cast<Eigen::Index>(j)).cast<double>().squaredNorm() / M;
+      return ms > 0 ? sigma * std::sqrt(12.0 / ms) : 0.0;
+    };
+  }
+  PutArray(w, b.V.data(), static_cast<std::size_t>(b.V.rows()), static_cast<std::size_t>(b.V.cols()), bits.V,
+           v_step);
+  PutArray(w, b.G.data(), static_cast<std::size_t>(b.G.rows()), static_cast<std::size_t>(b.G.cols()), bits.G,
+           g_step);
 }
 
 ModelCell GetCellV2(ByteReader& r, std::uint32_t pose_count, const std::string& name) {

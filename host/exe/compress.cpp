@@ -33,6 +33,10 @@ int RunCompress(int argc, char** argv) {
   app.add_option("--mean", mean, "mean removed per cell: texel (per-texel) | scalar (the paper's E)")
       ->capture_default_str();
   app.add_option("--quant", quant, "storage of V and G: f32 | f32z | q16 | q8")->capture_default_str();
+  app.add_option("--quant-error", o.write.quant_error,
+                 "q8/q16: RMS error per value (0..255) quantising V and G may add; coarser steps for "
+                 "low-variance dimensions (0: steps from the code width alone)")
+      ->capture_default_str();
   app.add_option("--cell-size", cell_size, "fixed (the paper: from the largest triangle) | adaptive")
       ->capture_default_str();
   app.add_option("--texel-px", o.cells.texel_px, "pixels per texel step at a triangle's largest projection")
@@ -41,6 +45,10 @@ int RunCompress(int argc, char** argv) {
   app.add_option("--chroma", chroma, "chroma layout: 411 (the paper) | 444")->capture_default_str();
   app.add_option("--min-visible", o.cells.min_visible,
                  "fraction of a cell's texels that must be visible for a pose to give it a row")
+      ->capture_default_str();
+  app.add_option("--unmix", o.cells.unmix_subsamples,
+                 "un-mix silhouette pixels from the black backdrop before sampling them: n x n "
+                 "sub-pixel rays per silhouette pixel (0: sample pixels as they are; use 0 for a lit backdrop)")
       ->capture_default_str();
   app.add_option("--impute-iters", o.cells.impute_iters, "low-rank imputation rounds for occluded texels")
       ->capture_default_str();

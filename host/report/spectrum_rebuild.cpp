@@ -16,6 +16,7 @@ nlohmann::json RebuildSpectrum(const SynthModel& m, const std::vector<CellFrame>
   if (m.meta.max_side > 0) cells.max_side = m.meta.max_side;
   cells.min_visible = o.value("min_visible", cells.min_visible);
   cells.impute_iters = o.value("impute_iters", cells.impute_iters);
+  cells.unmix_subsamples = o.value("unmix_subsamples", 0);  // models from before it sampled pixels as they are
   cells.threads = threads;
   cells.progress_every = 0;
   CompressOptions compress;

@@ -9,6 +9,7 @@
 #include "common/log.h"
 #include "host/synth/image_error.h"
 #include "host/synth/render_view.h"
+#include "host/synth/spectrum.h"
 
 namespace er {
 namespace {
@@ -74,6 +75,7 @@ Status CompressJobOptions::Check() const {
   ER_RETURN_IF_ERROR(compress.Check());
   ER_RETURN_IF_ERROR(write.Check());
   if (out.empty()) return {Code::kInvalidArgument, "no output model path"};
+  if (spectrum_dims < 0) return {Code::kInvalidArgument, "spectrum_dims must be >= 0 (0 = none)"};
   if (background_level < 0 || background_level > 254)
     return {Code::kInvalidArgument, "background_level must be in [0, 254]"};
   return Status::Ok();
@@ -104,6 +106,11 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
   std::vector<LightTotals> per_light(lights.size());
   CellBuildStats stats;
   double seconds_pca = 0;
+  // The cells' eigenspaces; with the spectrum, each cell also lists its first spectrum_dims
+  // eigenvalues (a little more bisection, the vectors unchanged) for the accumulator.
+  CompressOptions pca = options.compress;
+  if (options.spectrum_dims > 0) pca.keep_eigenvalues = true, pca.eigen.list_eigenvalues = options.spectrum_dims;
+  std::vector<SpectrumAccumulator> spectra(lights.size(), SpectrumAccumulator(std::max(1, options.spectrum_dims)));
   const auto t_cells = Clock::now();
   for (std::size_t li = 0; li < lights.size(); ++li) {
     LightTotals& L = per_light[li];
@@ -121,7 +128,8 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
                options.compress.eigen,
                [&](std::vector<CellInput>& batch) {
                  const auto t0 = Clock::now();
-                 CompressResult r = CompressCells(batch, options.compress);
+                 CompressResult r = CompressCells(batch, pca);
+                 if (options.spectrum_dims > 0) spectra[li].Add(r);
                  seconds_pca += Since(t0);
                  for (std::size_t i = 0; i < batch.size(); ++i) {
                    const double M = static_cast<double>(batch[i].X.rows()), n3 = 3.0 * batch[i].texels;
@@ -165,8 +173,10 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
   meta.options = {{"eigenratio", options.compress.eigen.eigenratio},
                   {"mean", MeanModeName(options.compress.eigen.mean)},
                   {"quant", ModelEncodingName(options.write.encoding)},
+                  {"quant_error", options.write.quant_error},
                   {"min_visible", options.cells.min_visible},
-                  {"impute_iters", options.cells.impute_iters}};
+                  {"impute_iters", options.cells.impute_iters},
+                  {"unmix_subsamples", options.cells.unmix_subsamples}};
   model.meta = meta.ToJson();
   // Each light's share of the file: its cells encoded alone (same meta, so the meta's bytes are
   // in every share; only worth the time when there are several lights).
@@ -210,9 +220,11 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
   j["eigenratio"] = options.compress.eigen.eigenratio;
   j["mean"] = MeanModeName(options.compress.eigen.mean);
   j["quant"] = ModelEncodingName(options.write.encoding);
+  j["quant_error"] = options.write.quant_error;
   j["cell_size"] = CellSizeModeName(options.cells.cell_size);
   j["chroma"] = ChromaLayoutName(options.cells.chroma);
   j["min_visible"] = options.cells.min_visible;
+  j["unmix_subsamples"] = options.cells.unmix_subsamples;
   j["model"] = options.out;
 
   double seconds_eval = 0;
@@ -263,7 +275,12 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
                         {"pca", seconds_pca}, {"write", seconds_write}, {"evaluate", seconds_eval}};
   j["peak_rss_mb"] = PeakRssMb();
   j["lights"] = nlohmann::json::array();
-  for (const LightTotals& L : per_light) j["lights"].push_back(L.ToJson(options.evaluate));
+  for (std::size_t li = 0; li < per_light.size(); ++li) {
+    j["lights"].push_back(per_light[li].ToJson(options.evaluate));
+    if (options.spectrum_dims > 0) j["lights"].back()["spectrum"] = spectra[li].Summary();
+  }
+  // etex report draws the model's first light (lights are sorted).
+  if (options.spectrum_dims > 0 && !spectra.empty()) j["spectrum"] = j["lights"][0]["spectrum"];
   return j;
 }
 

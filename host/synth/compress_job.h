@@ -30,6 +30,9 @@ struct CompressJobOptions {
   int background_level = 12;
   // Also write the synthesised frames as PNG into this folder ("" = none).
   std::string synth_dir;
+  // Figure 4's spectrum (host/synth/spectrum.h) over this many dimensions, stored in the
+  // metrics as "spectrum" (and per light) so etex report need not cut the cells again; 0 = none.
+  int spectrum_dims = 30;
 
   Status Check() const;
 };

@@ -16,12 +16,22 @@ SpectrumAccumulator::SpectrumAccumulator(int max_dims)
 void SpectrumAccumulator::Add(const CompressResult& r) {
   for (const CellResult& c : r.cells) {
     const std::size_t M = static_cast<std::size_t>(c.basis.rows()), D = static_cast<std::size_t>(c.basis.dims());
-    if (M == 0 || D == 0 || c.eigenvalues.size() < std::min(M, D)) {
+    const std::size_t rank = std::min(M, D);
+    const bool complete = c.eigenvalues.size() >= rank;
+    // A truncated list serves when it covers every plotted d and the cell's k; the rest of the
+    // spectrum is then known only through its sum (eigen_total, the Gram matrix's trace).
+    if (M == 0 || D == 0 ||
+        (!complete && (c.eigenvalues.size() < std::min(rank, static_cast<std::size_t>(max_dims_)) ||
+                       c.eigenvalues.size() < static_cast<std::size_t>(c.basis.k())))) {
       ++skipped_;
       continue;
     }
     double total = 0;
-    for (double l : c.eigenvalues) total += std::max(0.0, l);
+    if (complete) {
+      for (double l : c.eigenvalues) total += std::max(0.0, l);
+    } else {
+      total = std::max(0.0, c.eigen_total);
+    }
     ++cells_;
     values_ += static_cast<double>(M * D);
     residual0_ += total;

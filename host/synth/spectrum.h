@@ -6,9 +6,10 @@
 // squared residual of the rank-d reconstruction), which is exact for the cells' own samples
 // (imputed values included) and leaves out what synthesis adds (filtering, silhouettes).
 //
-// Needs every cell's complete eigenvalue list: CompressOptions::keep_eigenvalues = true and
-// EigenOptions::all_eigenvalues = true. Cells whose list is shorter than min(M, D) are skipped
-// and counted ("cells_skipped").
+// Needs CompressOptions::keep_eigenvalues = true and either every cell's complete eigenvalue
+// list (EigenOptions::all_eigenvalues) or its first max_dims (EigenOptions::list_eigenvalues =
+// max_dims, with the total from CellResult::eigen_total: what etex compress stores). Cells whose
+// list is shorter than that are skipped and counted ("cells_skipped").
 #include <cstdint>
 #include <vector>
 

@@ -6,6 +6,8 @@
 
 #include "common/raycast/ray_caster.h"
 #include "host/cells/cell_builder.h"
+#include "host/cells/coverage_mask.h"
+#include "host/cells/image_sample.h"
 #include "host/cells/ycrcb.h"
 
 namespace er {
@@ -174,6 +176,55 @@ TEST(Visibility, BackFacingAndOccludedTrianglesGetNoSamples) {
         if (L.BlockOf(i, j) == b && known[CellLayout::Index(i, j, L.S)]) any = true;
     EXPECT_EQ(known[N + b] != 0, any);
   }
+}
+
+// One flat-coloured triangle over a black backdrop, imaged as the simulated camera does (2 x 2
+// sub-pixel rays averaged in linear light). Sampled as they are, the outline's pixels darken the
+// texels next to the edges; un-mixed with the coverage mask, every texel reads the paint.
+TEST(Warp, SilhouettePixelsAreUnmixedFromTheBackdrop) {
+  TriMesh mesh;
+  AddTri(mesh, {-0.6f, -0.5f, 2}, {0.5f, -0.3f, 2}, {-0.2f, 0.55f, 2});
+  std::unique_ptr<RayCaster> caster;
+  ASSERT_TRUE(RayCaster::Create(mesh, caster).ok());
+  const CellFrame f = FrontCamera();
+  const float paint[3] = {180, 120, 60};
+  RgbImage img;
+  img.width = f.intrinsics.width, img.height = f.intrinsics.height;
+  img.data.assign(static_cast<std::size_t>(img.width) * img.height * 3, 0);
+  double area = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      int hits = 0;
+      for (int sy = 0; sy < 2; ++sy)
+        for (int sx = 0; sx < 2; ++sx) {
+          const Eigen::Vector3f d = f.intrinsics.Unproject(x + (sx + 0.5) / 2, y + (sy + 0.5) / 2).normalized().cast<float>();
+          hits += caster->Intersect(Eigen::Vector3f::Zero(), d, 0, 1e9f).hit;
+        }
+      area += hits / 4.0;
+      for (int k = 0; k < 3; ++k)
+        img.At(x, y)[k] = static_cast<std::uint8_t>(std::lround(LinearToSrgbLevel(SrgbLevelToLinear(static_cast<int>(paint[k])) * hits / 4.0f)));
+    }
+  const std::vector<float> cover = CoverageMask(*caster, f, 2, 1);
+  double cover_sum = 0;
+  int partial = 0;
+  for (float c : cover) cover_sum += c, partial += c > 0 && c < 1;
+  EXPECT_NEAR(cover_sum, area, 1e-6 * area);  // the same rays as the image's
+  EXPECT_GT(partial, 50);
+  EXPECT_EQ(cover[0], 0.0f);
+
+  const YCrCb truth = RgbToYCrCb(paint[0], paint[1], paint[2]);
+  const CellLayout L{32, ChromaLayout::k411};
+  std::vector<float> row;
+  std::vector<std::uint8_t> known;
+  double worst_plain = 0, worst_unmixed = 0;
+  ASSERT_EQ(WarpTriangle(mesh, *caster, 0, L, f, img, row, known), L.texels());
+  for (int i = 0; i < L.texels(); ++i) worst_plain = std::max<double>(worst_plain, std::abs(row[i] - truth.y));
+  ASSERT_EQ(WarpTriangle(mesh, *caster, 0, L, f, img, row, known, &cover), L.texels());
+  for (int i = 0; i < L.texels(); ++i) worst_unmixed = std::max<double>(worst_unmixed, std::abs(row[i] - truth.y));
+  EXPECT_GT(worst_plain, 20.0);    // the edge texels pick up the black backdrop
+  EXPECT_LT(worst_unmixed, 3.0);   // un-mixing leaves 8-bit rounding, amplified by 1 / coverage
+  std::vector<float> wrong(7, 1.0f);
+  EXPECT_THROW(WarpTriangle(mesh, *caster, 0, L, f, img, row, known, &wrong), Error);
 }
 
 }  // namespace

@@ -371,6 +371,35 @@ TEST(ModelFile, WiderMeanCodesAreCloser) {
   EXPECT_FALSE(o.Check().ok());
 }
 
+// --quant-error: the RMS change of the synthesised values stays near the budget (the step
+// analysis is an average, so allow 1.5x), while the file shrinks; a zero budget changes nothing.
+TEST(ModelFile, QuantErrorBudgetHoldsAndSaves) {
+  const Model m = SampleModel();
+  ModelWriteOptions o;
+  o.encoding = ParseModelEncoding("q8");
+  o.zstd_level = 3;
+  const std::vector<std::uint8_t> plain = EncodeModel(m, o);
+  const Model q8 = Decode(plain);
+  for (double budget : {0.5, 2.0}) {
+    o.quant_error = budget;
+    const std::vector<std::uint8_t> coarse = EncodeModel(m, o);
+    const Model qe = Decode(coarse);
+    EXPECT_LT(coarse.size(), plain.size()) << budget;
+    for (std::size_t c = 0; c < m.cells.size(); ++c) {
+      if (m.cells[c].basis.k() == 0) continue;
+      const Eigen::MatrixXf R = Synthesize(m.cells[c].basis);
+      const double rms8 = std::sqrt((Synthesize(q8.cells[c].basis) - R).squaredNorm() / R.size());
+      const double rms = std::sqrt((Synthesize(qe.cells[c].basis) - R).squaredNorm() / R.size());
+      // The mean's 8-bit rounding (at most half a level of its range / 255) comes on top.
+      EXPECT_LT(rms, std::sqrt(std::pow(1.5 * budget, 2) + rms8 * rms8)) << "cell " << c << " budget " << budget;
+    }
+  }
+  o.quant_error = 0;
+  EXPECT_EQ(EncodeModel(m, o), plain);
+  o.quant_error = -1;
+  EXPECT_FALSE(o.Check().ok());
+}
+
 // A v2 record by hand from docs/model-format.md: varint sizes, pose code and data, then the
 // mean (f32), V (q8, one delta column), G (q16, one plain column).
 struct V2Record {

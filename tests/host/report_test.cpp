@@ -101,7 +101,7 @@ TEST(ReportPage, ErrorMapIsZeroWhereImagesAgree) {
 struct ReportFixture {
   test::TempFolder tmp;
   std::string ds, model;
-  nlohmann::json metrics;
+  nlohmann::json metrics, stored_spectrum;
   explicit ReportFixture(bool with_spectrum) {
     const test::SimCapture& c = test::SmallSimCapture(24, 15.0);
     ds = tmp.path() + "/capture";
@@ -120,6 +120,7 @@ struct ReportFixture {
     o.cells.progress_every = 0;
     o.compress.threads = o.cells.threads = 2;
     metrics = RunCompressJob(c.scene->Mesh(), mesh, frames, [&](std::size_t i) { return c.images[i]; }, o);
+    stored_spectrum = metrics.value("spectrum", nlohmann::json());
     if (!with_spectrum) metrics.erase("spectrum");
     EXPECT_TRUE(WriteFileAtomic(model + ".json", metrics.dump()).ok());
   }
@@ -159,6 +160,34 @@ TEST(Report, WritesAPageWhosePicturesAllExist) {
   }
   EXPECT_LE(ratio.back(), 1.0 + 1e-9);
   EXPECT_GT(s["figure6"]["interpolated_points"].get<int>(), 0);
+  // What etex compress stored (first 30 eigenvalues and the trace per cell, summed batch by
+  // batch) is the spectrum the report rebuilds from the whole eigenvalue lists.
+  ASSERT_TRUE(f.stored_spectrum.is_object());
+  EXPECT_EQ(f.stored_spectrum["cells"].get<int>(), s["spectrum"]["cells"].get<int>());
+  EXPECT_EQ(f.stored_spectrum["cells_skipped"].get<int>(), 0);
+  const auto stored_ratio = f.stored_spectrum["eigen_ratio"].get<std::vector<double>>();
+  const auto stored_err = f.stored_spectrum["rms_error"].get<std::vector<double>>();
+  ASSERT_EQ(stored_ratio.size(), ratio.size());
+  for (std::size_t d = 0; d < ratio.size(); ++d) {
+    EXPECT_NEAR(stored_ratio[d], ratio[d], 1e-6) << d;
+    EXPECT_NEAR(stored_err[d], err[d], 1e-4 * (1 + err[d])) << d;
+  }
+}
+
+TEST(Report, UsesTheSpectrumStoredByCompress) {
+  ReportFixture f(true);
+  ReportOptions o;
+  o.dataset = f.ds;
+  o.model = f.model;
+  o.out = f.tmp.path() + "/report";
+  o.frames = 0;
+  o.threads = 2;
+  o.recompute_spectrum = false;  // the stored one must be drawn without it
+  const nlohmann::json s = RunReport(o);
+  ASSERT_TRUE(s["spectrum"].is_object());
+  EXPECT_NE(s["spectrum"]["source"].get<std::string>().find("etex compress"), std::string::npos);
+  EXPECT_EQ(s["spectrum"]["eigen_ratio"], f.stored_spectrum["eigen_ratio"]);
+  EXPECT_EQ(ReadAll(o.out + "/index.html").find("Not drawn: the model's metrics hold no"), std::string::npos);
 }
 
 TEST(Report, Refusals) {

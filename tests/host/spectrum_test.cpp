@@ -106,5 +106,42 @@ TEST(Spectrum, CellsWithoutTheirWholeSpectrumAreSkipped) {
   EXPECT_THROW(SpectrumAccumulator(0), Error);
 }
 
+// What etex compress stores: only the first max_dims eigenvalues and the trace per cell give the
+// same summary as every cell's whole spectrum.
+TEST(Spectrum, FirstDimsAndTheTotalEqualTheWholeSpectrum) {
+  SyntheticCellSpec spec;
+  spec.poses = 50;
+  spec.values = 70;
+  spec.noise_sigma = 0.5;
+  std::vector<CellInput> cells(3);
+  for (int i = 0; i < 3; ++i) {
+    spec.seed = 21 + i;
+    cells[i].X = MakeSyntheticCell(spec);
+    for (int m = 0; m < spec.poses; ++m) cells[i].poses.push_back(static_cast<std::uint32_t>(m));
+  }
+  CompressOptions o;
+  o.keep_eigenvalues = true;
+  o.eigen.list_eigenvalues = 8;
+  o.threads = 1;
+  const CompressResult truncated = CompressCells(cells, o);
+  for (const CellResult& c : truncated.cells) {
+    ASSERT_LT(c.eigenvalues.size(), 50u);  // really truncated, so the total must come from the trace
+    ASSERT_GE(c.eigenvalues.size(), 8u);
+  }
+  const nlohmann::json part = SpectrumSummary(truncated, 8);
+  const nlohmann::json whole = SpectrumSummary(CompressCells(cells, AllEigenvalues()), 8);
+  EXPECT_EQ(part["cells"].get<int>(), 3);
+  EXPECT_EQ(part["cells_skipped"].get<int>(), 0);
+  for (int d = 0; d < 8; ++d) {
+    EXPECT_NEAR(part["eigen_ratio"][d].get<double>(), whole["eigen_ratio"][d].get<double>(), 1e-9) << d;
+    EXPECT_NEAR(part["rms_error"][d].get<double>(), whole["rms_error"][d].get<double>(), 1e-6) << d;
+  }
+  EXPECT_NEAR(part["rms_error_at_0"].get<double>(), whole["rms_error_at_0"].get<double>(), 1e-6);
+  EXPECT_NEAR(part["rms_error_at_k"].get<double>(), whole["rms_error_at_k"].get<double>(), 1e-6);
+  // Fewer listed than plotted: skipped, not extrapolated.
+  o.eigen.list_eigenvalues = 0;
+  EXPECT_EQ(SpectrumSummary(CompressCells(cells, o), 40)["cells_skipped"].get<int>(), 3);
+}
+
 }  // namespace
 }  // namespace er
