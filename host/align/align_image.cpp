@@ -94,7 +94,10 @@ void AlignImage::Interpolate(double x, double y, float* v, float* dvdx, float* d
 }
 
 void AlignImage::Sample(double x, double y, float* v, float* dvdx, float* dvdy) const {
-  if (exact_gradient_ || (!dvdx && !dvdy)) return Interpolate(x, y, v, dvdx, dvdy);
+  // Unsmoothed (the polish level), the +-1 px differences straddle two pixels of a sharp edge and
+  // leave the search ~0.05 px further from the truth (rig, median) than the exact derivative.
+  const bool exact = exact_gradient_ || sigma_ <= 0.05;
+  if (exact || (!dvdx && !dvdy)) return Interpolate(x, y, v, dvdx, dvdy);
   Interpolate(x, y, v, nullptr, nullptr);
   float a[3], b[3];
   if (dvdx) {

@@ -21,11 +21,11 @@ class AlignImage {
   // Smooths the channels with a Gaussian of this sigma (pixels; 0: none). Gradients are central
   // differences (+-1 px) of the bilinear interpolant of the smoothed image: smoother than the
   // interpolant's own derivative, which jumps at every pixel edge and measurably slows the
-  // search; set_exact_gradient(true) gives that exact derivative instead. With a background, the object's pixels
-  // are smoothed among themselves (normalised convolution) and the silhouette stays where it is
-  // (a ramp of about a pixel): a plain blur darkens the object's rim towards the background, and
-  // the model, whose rim points then read too dark, slides inward (a bias of several pixels,
-  // mostly along the view axis, at sigma 4).
+  // search; set_exact_gradient(true) gives that exact derivative instead (always used at sigma 0).
+  // With a background, the object's pixels are smoothed among themselves (normalised
+  // convolution) and the silhouette stays where it is (a ramp of about a pixel): a plain blur
+  // darkens the object's rim towards the background, and the model, whose rim points then read
+  // too dark, slides inward (a bias of several pixels, mostly along the view axis, at sigma 4).
   // `sharp_silhouette` false: the silhouette blurs like the rest (a wider basin, biased).
   void SetSmoothing(double sigma_px, bool sharp_silhouette = true);
   double smoothing() const { return sigma_; }

@@ -36,8 +36,10 @@ struct AlignOptions {
   double kernel_reflectance = 0.25;
   double kernel_normal = 0.35;        // one isotropic width for the 3 normal components, absolute
   // Coarse to fine: Gaussian image smoothing sigma (pixels) per level, with iterations per level.
-  std::vector<double> smoothing_px{8, 4, 2, 1};
-  std::vector<int> iterations{150, 150, 150, 200};
+  // The last level (sigma 0: the raw image) polishes: sigma 1 alone leaves a bias of ~0.34 px
+  // (median, rig started at the truth), the raw image ~0.22 px (exact gradient, AlignImage::Sample).
+  std::vector<double> smoothing_px{8, 4, 2, 1, 0};
+  std::vector<int> iterations{150, 150, 150, 200, 200};
   double step_px = 0.35;              // lambda at a level, in pixels per iteration per pixel of sigma
   double step_decay = 0.5;            // lambda falls to this fraction over each level
   double momentum = 0.8;              // gradient averaging (0: the paper's plain stochastic step)
@@ -70,7 +72,7 @@ struct AlignOptions {
   bool rig_axis = false;
   bool rig_angles = true;
   int rig_samples = 100;              // N_A = N_B per frame per iteration
-  std::vector<int> rig_iterations{60, 60, 60, 100};
+  std::vector<int> rig_iterations{60, 60, 60, 100, 60};
   double rig_step_px = 0.35;          // as step_px, for the rig's parameters
 
   // Visibility and refusals.

@@ -41,6 +41,12 @@ void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::
   app.add_option("--rig-iterations", o.rig_iterations, "gradient steps per level (rig mode)")
       ->delimiter(',')
       ->capture_default_str();
+  app.add_option("--step", o.step_px, "parzen lambda, pixels per iteration per pixel of sigma")->capture_default_str();
+  app.add_option("--step-decay", o.step_decay, "lambda falls to this fraction over each level")->capture_default_str();
+  app.add_option("--average", o.average_fraction, "the final pose averages this last part of the finest level")
+      ->capture_default_str();
+  app.add_option("--converged", o.converged_px, "per-iteration drift (pixels/sigma) that ends a level (0: never)")
+      ->capture_default_str();
   app.add_option("--min-facing", o.min_facing, "cosine below which oblique model points are left out")
       ->capture_default_str();
   app.add_option("--background", o.background_level, "background level 0..1 (negative: no background)")

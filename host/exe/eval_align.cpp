@@ -30,6 +30,8 @@ int RunEvalAlign(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--eval-seed", o.seed, "seed of the perturbations")->capture_default_str();
+  std::vector<std::string> bands;
+  app.add_option("--bands", bands, "start RMS bands LO-HI (pixels), default 10-30,30-60")->delimiter(',');
   app.add_flag("--json", json, "print the result as JSON");
   AddAlignCliOptions(app, o.align, mode_unused, estimator);
   AddLogLevel(app, log_level);
@@ -41,6 +43,15 @@ int RunEvalAlign(int argc, char** argv) {
     AlignMode am;
     ParseAlignMode(m, am);
     o.modes.push_back(am);
+  }
+  if (!bands.empty()) o.bands.clear();
+  for (const std::string& b : bands) {
+    double lo = 0, hi = 0;
+    if (std::sscanf(b.c_str(), "%lf-%lf", &lo, &hi) != 2) {
+      std::fprintf(stderr, "etex eval-align: --bands: expected LO-HI, got '%s'\n", b.c_str());
+      return kExitUsage;
+    }
+    o.bands.emplace_back(lo, hi);
   }
   ThrowIfError(o.Check());
   Dataset ds;
