@@ -101,8 +101,12 @@ DatasetScans LoadDatasetScans(const Dataset& d, ReconstructOptions& o) {
     out.angles_deg.push_back(t->measured_angle_deg);
     out.clouds.push_back(std::move(c));
   }
-  if (calibrated)
+  if (calibrated) {
     out.world_from_first = (scanner_from_table * TableFromWorld(out.angles_deg[0])).inverse();
+    // The table top (world z = 0) in the first scan's frame, where the surface is built.
+    const Pose3& w = *out.world_from_first;
+    o.surface.floor << w.linear().row(2).transpose(), w.translation().z();
+  }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

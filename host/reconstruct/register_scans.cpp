@@ -65,6 +65,8 @@ Status RegistrationOptions::Check() const {
   }
   if (angle_offsets_deg.empty())
     return {Code::kInvalidArgument, "angle_offsets_deg must hold at least 0"};
+  if (!(max_coarse_turn_deg > 0.0))
+    return {Code::kInvalidArgument, "max_coarse_turn_deg must be > 0"};
   if (min_loop_overlap < 0.0 || min_loop_overlap > 1.0)
     return {Code::kInvalidArgument, "min_loop_overlap must be in [0, 1]"};
   ER_RETURN_IF_ERROR(multiview.Check().Prefixed("multiview"));
@@ -218,20 +220,38 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
       if (placed_ids.size() > 1 && centre_from({placed_ids.back()}, axis, c))
         centres.push_back({true, c});
     }
-    Fit best;
-    for (const auto& [about_centre, c] : centres) {
-      for (double off : o.angle_offsets_deg) {
-        const Eigen::Matrix4d init =
-            about_centre
-                ? Rotation(axis, angles_deg[order[0]] - angles_deg[s] + off, c, c)
-                : Eigen::Matrix4d(world[prev] * Rotation(axis, angles_deg[prev] - angles_deg[s] + off,
-                                                         pyr[s].centroid, pyr[prev].centroid));
-        const auto r = Icp(*pyr[s].level[0], placed[0], l0, init);
-        const double score = Overlap(*pyr[s].level[0], placed[0], eval_dist, r.transformation_);
-        if (score > best.score) best = {r.transformation_, score, off};
+    // Each candidate prior refined by ICP at the first level; a result turned beyond the bound
+    // has slid off. When every one slides, again with the next level's tighter correspondence
+    // distance, and at last the best unrefined prior (the finer levels start from it).
+    std::vector<double> distances{l0.max_distance};
+    if (o.levels.size() > 1) distances.push_back(o.levels[1].max_distance);
+    Fit raw;
+    for (double dist : distances) {
+      IcpLevel lv = l0;
+      lv.max_distance = dist;
+      Fit best;
+      for (const auto& [about_centre, c] : centres) {
+        for (double off : o.angle_offsets_deg) {
+          const Eigen::Matrix4d init =
+              about_centre
+                  ? Rotation(axis, angles_deg[order[0]] - angles_deg[s] + off, c, c)
+                  : Eigen::Matrix4d(world[prev] * Rotation(axis, angles_deg[prev] - angles_deg[s] + off,
+                                                           pyr[s].centroid, pyr[prev].centroid));
+          if (const double sc = Overlap(*pyr[s].level[0], placed[0], eval_dist, init); sc > raw.score)
+            raw = {init, sc, off};
+          const auto r = Icp(*pyr[s].level[0], placed[0], lv, init);
+          const double score = Overlap(*pyr[s].level[0], placed[0], eval_dist, r.transformation_);
+          const Pose3 moved(Eigen::Matrix4d(init.inverse() * r.transformation_));
+          if (RotationAngleDeg(moved) <= o.max_coarse_turn_deg && score > best.score)
+            best = {r.transformation_, score, off};
+        }
       }
+      if (best.score >= 0.0) return best;
+      log->debug("scan {}: every coarse fit at {:.1f} mm turned more than {:.0f} deg", s,
+                 dist * 1e3, o.max_coarse_turn_deg);
     }
-    return best;
+    log->warn("scan {}: every coarse fit slid off its prior; starting from the best prior", s);
+    return raw;
   };
 
   // The axis sign: the one under which the first neighbour overlaps best.

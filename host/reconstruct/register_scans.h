@@ -35,6 +35,12 @@ struct RegistrationOptions {
   // Offsets (degrees) tried around each nominal relative angle at the first level; the one with
   // the best overlap wins. Nominal angles may be off by several degrees.
   std::vector<double> angle_offsets_deg{0, -4, 4, -8, 8, -12, 12, -16, 16};
+  // A coarse ICP result that turns its candidate prior by more than this (degrees) has slid
+  // off into another fit: with small overlap (60 deg spacing) a scan can match the placed
+  // scans better folded onto a side already seen than where it belongs. Such results are
+  // dropped; when all are, the sweep is repeated with the second level's correspondence
+  // distance, and failing that the best unrefined prior is kept for the finer levels.
+  double max_coarse_turn_deg = 10.0;
   // Coarse-to-fine levels; the first one is the one the offsets are tried at.
   std::vector<IcpLevel> levels{{0.005, 0.02, 40}, {0.002, 0.006, 40}, {0.001, 0.003, 50}};
   // Pairs other than neighbours whose overlap (fraction of matched points at the last level)

@@ -85,6 +85,9 @@ Status SurfaceOptions::Check() const {
     return {Code::kInvalidArgument, "balloon_distance must be >= trim_distance"};
   if (trim_density_quantile < 0.0 || trim_density_quantile >= 1.0)
     return {Code::kInvalidArgument, "trim_density_quantile must be in [0, 1)"};
+  if (floor.allFinite() && std::abs(floor.head<3>().norm() - 1.0) > 1e-6)
+    return {Code::kInvalidArgument, "floor needs a unit normal"};
+  if (floor_band < 0.0) return {Code::kInvalidArgument, "floor_band must be >= 0"};
   if (triangles < 4) return {Code::kInvalidArgument, "triangles must be >= 4"};
   if (reflectance_neighbours < 1)
     return {Code::kInvalidArgument, "reflectance_neighbours must be >= 1"};
@@ -143,6 +146,8 @@ TriMesh BuildSurface(const std::vector<ScanCloud>& scans, const std::vector<Pose
       o.threads == 0 ? -1 : o.threads);
   if (!poisson || poisson->triangles_.empty()) throw Error("Poisson reconstruction gave no surface");
   rep.poisson_triangles = poisson->triangles_.size();
+  const bool has_floor = o.floor.allFinite();
+  auto height = [&](const Eigen::Vector3d& x) { return o.floor.head<3>().dot(x) + o.floor(3); };
 
   // Trim: vertices without scan support, and (optionally) of low Poisson density.
   std::vector<bool> drop(poisson->vertices_.size(), false);
@@ -152,6 +157,9 @@ TriMesh BuildSurface(const std::vector<ScanCloud>& scans, const std::vector<Pose
     std::vector<double> dist(drop.size(), std::numeric_limits<double>::infinity());
     for (std::size_t v = 0; v < drop.size(); ++v)
       if (tree.SearchKNN(poisson->vertices_[v], 1, idx, d2) >= 1) dist[v] = std::sqrt(d2[0]);
+    if (has_floor)
+      for (std::size_t v = 0; v < drop.size(); ++v)
+        if (height(poisson->vertices_[v]) < o.floor_band) dist[v] = 0.0;
     // Unsupported regions (connected vertices beyond trim_distance) go only when they reach
     // beyond balloon_distance somewhere: a balloon, not a gap Poisson bridged.
     std::vector<int> parent(drop.size());
@@ -178,6 +186,11 @@ TriMesh BuildSurface(const std::vector<ScanCloud>& scans, const std::vector<Pose
     for (std::size_t v = 0; v < drop.size(); ++v) drop[v] = drop[v] || density[v] < *q;
   }
   rep.trimmed_vertices = static_cast<std::size_t>(std::count(drop.begin(), drop.end(), true));
+  if (has_floor) {
+    const Eigen::Vector3d up = o.floor.head<3>();
+    for (auto& v : poisson->vertices_)
+      if (const double h = height(v); h < 0.0) v -= h * up;
+  }
 
   lap("poisson + trim mask");
   Mesh closed = *poisson;

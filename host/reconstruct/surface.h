@@ -25,6 +25,14 @@ struct SurfaceOptions {
   // bridged plausibly). Metres; trim_distance 0 = no support trim.
   double trim_distance = 0.004;
   double balloon_distance = 0.008;
+  // The table plane the object rests on, in BuildSurface's world frame: height(x) =
+  // floor.head<3>().dot(x) + floor(3) with a unit normal pointing up; NaN = unknown. The scans
+  // never see the last millimetres above the table nor the contact face, so there Poisson's
+  // surface is kept (vertices lower than floor_band count as supported) and whatever it puts
+  // below the table is pressed onto the plane: the object's bottom is the table, not a cap
+  // floating at the lowest scanned rim.
+  Eigen::Vector4d floor{NAN, NAN, NAN, NAN};
+  double floor_band = 0.01;  // metres
   // Also trim vertices whose Poisson density is below this quantile (0 = off).
   double trim_density_quantile = 0.0;
   // The holes trimming leaves are closed again by a fan per boundary loop (mesh_holes.h).

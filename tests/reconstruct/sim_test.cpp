@@ -52,10 +52,10 @@ TEST(SimReconstructTest, TwoScansRegisterFromATenDegreeWrongPrior) {
   EXPECT_NEAR(r.offsets_deg[1], prior_angle - true_angle, 4.01);
 }
 
-// DISABLED: a known failure, kept visible rather than loosened. Scans at 180 and 240 degrees of
-// this six-scan capture come out misregistered (68 and 85 degrees off), so the mesh misses the
-// 0.5 % target by far (3.5 %); it also takes minutes. Issue 5 tracks it.
-TEST(SimReconstructTest, DISABLED_MeshFromASmallCaptureIsWithinTolerance) {
+// Six scans 60 degrees apart overlap little: a coarse ICP that slid off its prior onto sides
+// already placed used to misregister the 180 and 240 degree scans (68 and 85 degrees off);
+// register_scans.h's max_coarse_turn_deg now rejects such fits.
+TEST(SimReconstructTest, MeshFromASmallCaptureIsWithinTolerance) {
   const test::SimRig& rig = test::GetSimRig();
   REQUIRE_SCENE(rig);
   test::TempDir tmp;
