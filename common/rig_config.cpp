@@ -107,6 +107,12 @@ void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
   s.supersample = static_cast<int>(r.Integer("supersample", s.supersample, 1, 8));
   s.range_noise_m = r.Number("range_noise_m", s.range_noise_m, 0, 0.1);
   s.miss_step_every = static_cast<int>(r.Integer("miss_step_every", s.miss_step_every, 0, 1 << 30));
+  r.ObjectArray("button_presses", [&](JsonReader& br, std::size_t) {
+    SimConfig::ButtonPress b;
+    b.at_s = br.Number("at_s", b.at_s, 0, 1e6, true);
+    b.hold_s = br.Number("hold_s", b.hold_s, 0.001, 3600);
+    s.button_presses.push_back(b);
+  });
   s.backlash_deg = r.Number("backlash_deg", s.backlash_deg, 0, 10);
   s.eccentricity_deg = r.Number("eccentricity_deg", s.eccentricity_deg, 0, 10);
   r.Object("calibration_error", [&](JsonReader& cr) {

@@ -148,6 +148,12 @@ struct SimConfig {
   int supersample = 2;              // rays per pixel along each axis
   double range_noise_m = 0.0002;    // range noise sigma at 1 m; grows with range squared
   int miss_step_every = 0;          // the table loses one step every N pulses (0: never)
+  // Presses of $.button.line that nobody makes by hand: a simulated rig has no finger on it.
+  struct ButtonPress {
+    double at_s = 0.0;              // pressed this long after the devices open (device clock)
+    double hold_s = 0.2;            // held this long (>= button.long_press_ms: a long press)
+  };
+  std::vector<ButtonPress> button_presses;
   // Mechanical errors default to a perfect rig; rig-config/sim.json (the demo rig) sets realistic ones.
   double backlash_deg = 0.0;        // table angle error that follows the direction of motion
   // Amplitude (degrees) of the table's once-per-turn run-out: true = a + e sin(a), so every

@@ -30,6 +30,15 @@ SimWorld::SimWorld(const RigConfig& cfg, Clock& clk)
       continue;
     chip.InitInput(line.offset, line.active_low);
   }
+  // The scheduled presses, queued ahead on the chip's timeline (it keeps changes in time order).
+  if (SimLine(config, config.button.line)) {
+    const Nanos t0 = clock.Now();
+    for (const SimConfig::ButtonPress& b : config.sim.button_presses) {
+      const Nanos down = t0 + static_cast<Nanos>(b.at_s * 1e9);
+      (void)DriveLine(config.button.line, true, down);
+      (void)DriveLine(config.button.line, false, down + static_cast<Nanos>(b.hold_s * 1e9));
+    }
+  }
   scene_status = MakeScene(config, scene);
   if (scene_status.ok() && !scene) scene_status = {Code::kFault, "sim: MakeScene made no scene"};
 }
