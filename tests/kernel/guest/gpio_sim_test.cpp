@@ -22,6 +22,7 @@
 #include "hal/drivers/step_profile.h"
 #include "hal/drivers/stepper_turntable.h"
 #include "hal/gpiod/gpiod_line.h"
+#include "tests/kernel/guest/sensor_emulator.h"
 
 namespace er::hal {
 namespace {
@@ -111,17 +112,6 @@ class EdgeRecorder {
   int gpio_;
 };
 
-// The global GPIO number base of the gpio-sim chip (sysfs class names chips by their base).
-int ChipBase() {
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/sys/class/gpio", ec)) {
-    std::ifstream label(e.path() / "label"), base(e.path() / "base");
-    std::string l;
-    int b = -1;
-    if (label >> l && base >> b && l == "rig-bank0") return b;
-  }
-  return -1;
-}
 
 constexpr int kStep = 0, kDir = 1, kEnable = 2, kIndex = 3, kButton = 7;
 
@@ -151,7 +141,7 @@ TEST(GuestGpio, StepperDrivesStepDirEnableOnGpioSim) {
   const long long steps = 50;  // 90 degrees
   const std::vector<Nanos> plan = TrapezoidStepTimes(steps, 50.0, 100.0);
   ASSERT_TRUE(EdgeRecorder::Available()) << "the guest mounts tracefs at /sys/kernel/tracing";
-  const int base = ChipBase();
+  const int base = er::guest::SimChipBase();
   ASSERT_GE(base, 0) << "no /sys/class/gpio chip labelled rig-bank0";
   std::vector<Nanos> rising;
   {
