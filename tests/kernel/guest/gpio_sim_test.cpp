@@ -22,25 +22,17 @@
 #include "hal/drivers/step_profile.h"
 #include "hal/drivers/stepper_turntable.h"
 #include "hal/gpiod/gpiod_line.h"
+#include "tests/kernel/guest/gpiod_line_config.h"
 #include "tests/kernel/guest/sensor_emulator.h"
 
 namespace er::hal {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The guest's /init creates one gpio-sim bank; its chip is the first (and only) gpiochip.
-fs::path SimChipDir() {
-  const fs::path dev = "/sys/devices/platform/gpio-sim.0";
-  std::error_code ec;
-  if (!fs::exists(dev, ec)) return {};
-  for (const auto& e : fs::directory_iterator(dev, ec))
-    if (e.path().filename().string().rfind("gpiochip", 0) == 0) return e.path();
-  return {};
-}
+using guest::GpiodLine;
 
 #define REQUIRE_GPIO_SIM()                                                        \
-  const fs::path chip_dir = SimChipDir();                                         \
+  const fs::path chip_dir = guest::SimChip();                                     \
   if (chip_dir.empty()) GTEST_SKIP() << "no gpio-sim chip (runs in the kernel-test guest)"; \
   const std::string chip = chip_dir.filename().string()
 
@@ -54,15 +46,6 @@ int ReadSim(const fs::path& chip_dir, int offset) {
 void SetPull(const fs::path& chip_dir, int offset, bool up) {
   std::ofstream f(chip_dir / ("sim_gpio" + std::to_string(offset)) / "pull");
   f << (up ? "pull-up" : "pull-down");
-}
-
-LineConfig Line(const std::string& chip, int offset, const std::string& direction) {
-  LineConfig l;
-  l.backend = "gpiod";
-  l.chip = chip;
-  l.offset = offset;
-  l.direction = direction;
-  return l;
 }
 
 // Records the kernel's own log of every value set on a GPIO line (the gpio_value tracepoint,
@@ -127,10 +110,10 @@ TEST(GuestGpio, StepperDrivesStepDirEnableOnGpioSim) {
   tc.pulse_us = 2000.0;
   tc.settle_ms = 10.0;
   std::unique_ptr<DigitalOutput> step, dir, enable;
-  LineConfig en = Line(chip, kEnable, "output");
+  LineConfig en = GpiodLine(chip, kEnable, "output");
   en.active_low = true;
-  ASSERT_TRUE(OpenGpiodOutput("step", Line(chip, kStep, "output"), step).ok());
-  ASSERT_TRUE(OpenGpiodOutput("dir", Line(chip, kDir, "output"), dir).ok());
+  ASSERT_TRUE(OpenGpiodOutput("step", GpiodLine(chip, kStep, "output"), step).ok());
+  ASSERT_TRUE(OpenGpiodOutput("dir", GpiodLine(chip, kDir, "output"), dir).ok());
   ASSERT_TRUE(OpenGpiodOutput("enable", en, enable).ok());
   RealClock clock;
   StepperTurntable table(tc, std::move(step), std::move(dir), std::move(enable), nullptr, clock);
@@ -185,7 +168,7 @@ TEST(GuestGpio, IndexInputEdgesCarryKernelTimestamps) {
   REQUIRE_GPIO_SIM();
   SetPull(chip_dir, kIndex, false);
   std::unique_ptr<DigitalInput> index;
-  ASSERT_TRUE(OpenGpiodInput("index", Line(chip, kIndex, "input"), index).ok());
+  ASSERT_TRUE(OpenGpiodInput("index", GpiodLine(chip, kIndex, "input"), index).ok());
   RealClock clock;
   const Nanos before = clock.Now();
   SetPull(chip_dir, kIndex, true);
@@ -205,7 +188,7 @@ TEST(GuestGpio, IndexInputEdgesCarryKernelTimestamps) {
 
 TEST(GuestGpio, ButtonPressesThroughPullAreDebounced) {
   REQUIRE_GPIO_SIM();
-  LineConfig l = Line(chip, kButton, "input");
+  LineConfig l = GpiodLine(chip, kButton, "input");
   l.active_low = true;
   l.bias = "pull-up";
   std::unique_ptr<DigitalInput> line;

@@ -13,26 +13,19 @@
 #include "common/rig_config.h"
 #include "hal/drivers/stepper_turntable.h"
 #include "hal/gpiod/gpiod_line.h"
+#include "tests/kernel/guest/gpiod_line_config.h"
 #include "tests/kernel/guest/sensor_emulator.h"
 
 namespace er::hal {
 namespace {
 
 namespace fs = std::filesystem;
+using guest::GpiodLine;
 using guest::SensorEmulator;
 using guest::SimChip;
 using guest::SimChipBase;
 
 constexpr int kStep = 0, kDir = 1, kIndex = 3;
-
-LineConfig Line(const std::string& chip, int offset, const std::string& direction) {
-  LineConfig l;
-  l.backend = "gpiod";
-  l.chip = chip;
-  l.offset = offset;
-  l.direction = direction;
-  return l;
-}
 
 TEST(GuestGpio, IndexSensorHomesAndChecksEachRevolution) {
   const fs::path chip_dir = SimChip();
@@ -68,9 +61,9 @@ TEST(GuestGpio, IndexSensorHomesAndChecksEachRevolution) {
   // stepper's line request sees it.
   SensorEmulator emu(chip_dir, base + kStep, base + kDir, kIndex, rev, half_width, -15);
   ASSERT_TRUE(emu.ok()) << "tracing instance " << SensorEmulator::kInstance << " with trace_pipe";
-  ASSERT_TRUE(OpenGpiodOutput("step", Line(chip, kStep, "output"), step).ok());
-  ASSERT_TRUE(OpenGpiodOutput("dir", Line(chip, kDir, "output"), dir).ok());
-  ASSERT_TRUE(OpenGpiodInput("index", Line(chip, kIndex, "input"), index).ok());
+  ASSERT_TRUE(OpenGpiodOutput("step", GpiodLine(chip, kStep, "output"), step).ok());
+  ASSERT_TRUE(OpenGpiodOutput("dir", GpiodLine(chip, kDir, "output"), dir).ok());
+  ASSERT_TRUE(OpenGpiodInput("index", GpiodLine(chip, kIndex, "input"), index).ok());
   RealClock clock;
   StepperTurntable table(tc, std::move(step), std::move(dir), nullptr, std::move(index), clock);
   ASSERT_TRUE(table.Enable(true).ok());
