@@ -59,51 +59,54 @@ Status FindLine(const LineConfig& config, ::gpiod::line& out) {
   });
 }
 
-class GpiodOutput final : public DigitalOutput {
- public:
-  GpiodOutput(std::string key, LineConfig config, ::gpiod::line line)
-      : key_(std::move(key)), config_(std::move(config)), line_(std::move(line)) {}
-  ~GpiodOutput() override {
+// A requested line, released when its owner goes: what an output and an input both hold.
+struct HeldLine {
+  HeldLine(std::string k, LineConfig c, ::gpiod::line l)
+      : key(std::move(k)), config(std::move(c)), line(std::move(l)) {}
+  HeldLine(const HeldLine&) = delete;
+  HeldLine& operator=(const HeldLine&) = delete;
+  ~HeldLine() {
     try {
-      line_.release();
+      line.release();
     } catch (...) {  // releasing on the way out: nothing useful to report
     }
   }
+  std::string key;
+  LineConfig config;
+  ::gpiod::line line;
+};
+
+class GpiodOutput final : public DigitalOutput {
+ public:
+  GpiodOutput(std::string key, LineConfig config, ::gpiod::line line)
+      : held_(std::move(key), std::move(config), std::move(line)) {}
   Status Set(bool value) override {
-    return Guard(DescribeLine(config_) + " set", [&] {
-      line_.set_value(value ? 1 : 0);
+    return Guard(DescribeLine(held_.config) + " set", [&] {
+      held_.line.set_value(value ? 1 : 0);
       return Status::Ok();
     });
   }
-  std::string Name() const override { return key_; }
+  std::string Name() const override { return held_.key; }
 
  private:
-  std::string key_;
-  LineConfig config_;
-  ::gpiod::line line_;
+  HeldLine held_;
 };
 
 class GpiodInput final : public DigitalInput {
  public:
   GpiodInput(std::string key, LineConfig config, ::gpiod::line line)
-      : key_(std::move(key)), config_(std::move(config)), line_(std::move(line)) {}
-  ~GpiodInput() override {
-    try {
-      line_.release();
-    } catch (...) {
-    }
-  }
+      : held_(std::move(key), std::move(config), std::move(line)) {}
   Status Read(bool& value) override {
-    return Guard(DescribeLine(config_) + " read", [&] {
-      value = line_.get_value() != 0;
+    return Guard(DescribeLine(held_.config) + " read", [&] {
+      value = held_.line.get_value() != 0;
       return Status::Ok();
     });
   }
   Status WaitEdge(Nanos timeout, Edge& out) override {
-    return Guard(DescribeLine(config_) + " wait edge", [&]() -> Status {
-      if (!line_.event_wait(std::chrono::nanoseconds(timeout < 0 ? 0 : timeout)))
+    return Guard(DescribeLine(held_.config) + " wait edge", [&]() -> Status {
+      if (!held_.line.event_wait(std::chrono::nanoseconds(timeout < 0 ? 0 : timeout)))
         return {Code::kTimeout, "no edge in " + std::to_string(ToMs(timeout)) + " ms"};
-      const ::gpiod::line_event ev = line_.event_read();
+      const ::gpiod::line_event ev = held_.line.event_read();
       out.rising = ev.event_type == ::gpiod::line_event::RISING_EDGE;
       out.timestamp = gpiod_backend::EventTimeToMonotonic(
           static_cast<Nanos>(ev.timestamp.count()), ClockNs(CLOCK_MONOTONIC),
@@ -111,12 +114,10 @@ class GpiodInput final : public DigitalInput {
       return Status::Ok();
     });
   }
-  std::string Name() const override { return key_; }
+  std::string Name() const override { return held_.key; }
 
  private:
-  std::string key_;
-  LineConfig config_;
-  ::gpiod::line line_;
+  HeldLine held_;
 };
 
 Status Request(const LineConfig& config, ::gpiod::line& line) {

@@ -14,18 +14,13 @@
 #include "common/rig_config.h"
 #include "hal/sim/sim_range_scanner.h"
 #include "hal/sim/sim_world.h"
+#include "tests/hal/sim_rig_config.h"
 
 namespace er::hal::sim {
 namespace {
 
 RigConfig SmallConfig() {
-  RigConfig c;
-  const Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
-  EXPECT_TRUE(s.ok()) << s.ToString();
-  // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); these
-  // tests are about what the camera renders at the table's true angle, so they run on perfect mechanics (the errors have their own tests).
-  c.sim.backlash_deg = 0.0;
-  c.sim.eccentricity_deg = 0.0;
+  RigConfig c = test::PerfectMechanicsConfig();
   Intrinsics& k = c.calibration.camera;
   const double f = 160.0 / k.width;
   k = {160, 120, k.fx * f, k.fy * f, k.cx * f, k.cy * f};

@@ -6,18 +6,14 @@
 #include <memory>
 
 #include "common/rig_config.h"
+#include "tests/hal/sim_rig_config.h"
 
 namespace er::hal::sim {
 namespace {
 
+// Perfect mechanics, and the recorded calibration equal to the truth.
 RigConfig SimConfig() {
-  RigConfig c;
-  Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
-  EXPECT_TRUE(s.ok()) << s.ToString();
-  // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); these
-  // tests are about the table's step integration, so they run on perfect mechanics (the errors have their own tests).
-  c.sim.backlash_deg = 0.0;
-  c.sim.eccentricity_deg = 0.0;
+  RigConfig c = test::PerfectMechanicsConfig();
   c.sim.calibration_error = {};
   return c;
 }

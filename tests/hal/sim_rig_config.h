@@ -1,0 +1,26 @@
+#pragma once
+// rig-config/sim.json for the HAL tests, optionally on perfect mechanics.
+#include <gtest/gtest.h>
+
+#include "common/rig_config.h"
+
+namespace er::test {
+
+inline RigConfig LoadSimRigConfig() {
+  RigConfig c;
+  const Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return c;
+}
+
+// sim.json gives the demo rig a real rig's table errors (backlash, run-out); tests about step
+// integration or rendering at the table's true angle switch them off (the errors have their own
+// tests).
+inline RigConfig PerfectMechanicsConfig() {
+  RigConfig c = LoadSimRigConfig();
+  c.sim.backlash_deg = 0.0;
+  c.sim.eccentricity_deg = 0.0;
+  return c;
+}
+
+}  // namespace er::test
