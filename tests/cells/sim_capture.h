@@ -15,6 +15,7 @@
 
 #include "common/clock.h"
 #include "common/rig_config.h"
+#include "tests/support/small_sim_json.h"
 #include "hal/sim/scene.h"
 #include "host/cells/cell_frames.h"
 
@@ -61,13 +62,7 @@ inline const SimCapture& SmallSimCapture(int count = 8, double step_deg = 45.0) 
   static int cached_count = 0;
   if (cached && cached_count == count) return *cached;
   auto c = std::make_unique<SimCapture>();
-  nlohmann::json j;
-  std::ifstream in(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json");
-  in >> j;
-  j["camera"]["width"] = 160;
-  j["camera"]["height"] = 120;
-  j["calibration"]["camera"]["intrinsics"] = {
-      {"width", 160}, {"height", 120}, {"fx", 225.0}, {"fy", 225.0}, {"cx", 80.0}, {"cy", 60.0}};
+  nlohmann::json j = test::SmallSimRigJson();
   Status s = ParseRigConfig(j, c->config, "cells-test");
   EXPECT_TRUE(s.ok()) << s.ToString();
   s = hal::sim::MakeScene(c->config, c->scene);

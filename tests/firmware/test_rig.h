@@ -13,17 +13,12 @@
 #include "hal/rig_devices.h"
 #include "hal/sim/sim_world.h"
 #include "test_util.h"
+#include "tests/support/small_sim_json.h"
 
 namespace er::test {
 
 inline nlohmann::json SmallSimConfigJson(const std::string& spool_dir) {
-  nlohmann::json j;
-  std::ifstream in(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json");
-  in >> j;
-  j["camera"]["width"] = 160;
-  j["camera"]["height"] = 120;
-  j["calibration"]["camera"]["intrinsics"] = {
-      {"width", 160}, {"height", 120}, {"fx", 225.0}, {"fy", 225.0}, {"cx", 80.0}, {"cy", 60.0}};
+  nlohmann::json j = test::SmallSimRigJson();
   j["range_scanner"]["rows"] = 30;
   j["range_scanner"]["cols"] = 40;
   j["calibration"]["scanner"]["intrinsics"] = {

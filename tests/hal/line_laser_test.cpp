@@ -12,6 +12,7 @@
 
 #include "hal/rig_devices.h"
 #include "hal/sim/sim_world.h"
+#include "tests/support/small_sim_json.h"
 
 namespace er::hal {
 namespace {
@@ -265,13 +266,7 @@ TEST(LineLaser, NoStripeNoPoints) {
 }
 
 nlohmann::json SimConfigJson() {
-  nlohmann::json j;
-  std::ifstream in(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json");
-  in >> j;
-  j["camera"]["width"] = 160;
-  j["camera"]["height"] = 120;
-  j["calibration"]["camera"]["intrinsics"] = {
-      {"width", 160}, {"height", 120}, {"fx", 225.0}, {"fy", 225.0}, {"cx", 80.0}, {"cy", 60.0}};
+  nlohmann::json j = test::SmallSimRigJson();
   j["sim"]["supersample"] = 1;
   j["range_scanner"]["backend"] = "line-laser";
   return j;
