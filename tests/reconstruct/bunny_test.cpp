@@ -134,10 +134,12 @@ TEST(BunnyTest, ReconstructionMeetsTheLabTargets) {
               d.mean * 1e3, d.median * 1e3, d.p95 * 1e3, d.max * 1e3, mc.edge_manifold,
               mc.vertex_manifold, mc.watertight, mc.self_intersecting);
   EXPECT_LE(d.mean, 0.0005);
-  // Issue 5's target is p95 <= 1.5 mm; we measure about 1.57 mm. Nine in ten of the reference
+  // Issue 5's target is p95 <= 1.5 mm; we measure 1.59-1.66 mm (runs differ). Nine in ten of the reference
   // vertices beyond 1.5 mm lie on the bunny's base, which none of the six turntable scans sees
-  // (the lab's mesh used four more scans); our cap there sits 2-5 mm below the lab's base.
-  // This bound guards against regressions until the base is handled; it is not the target.
+  // (the lab's mesh used four more scans): the lab's base is flat at its feet and, in a 35 x 60
+  // mm panel under the belly, flat again 5 mm higher; our cap is flat at the feet's level. The
+  // scans' horizontal lines of sight carry no free-space evidence under the base, so nothing
+  // seen says where the panel is. This bound guards against regressions; it is not the target.
   EXPECT_LE(d.p95, 0.0017);
   EXPECT_TRUE(mc.edge_manifold);
   EXPECT_TRUE(mc.vertex_manifold);
