@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
+#include <set>
 #include <numeric>
 #include <random>
 
+#include "common/image_io.h"
 #include "common/log.h"
 #include "common/mesh.h"
 #include "common/poses.h"
@@ -56,7 +59,71 @@ struct BandStats {
   }
 };
 
+// The colour frames of a capture without a rig calibration, each with its own intrinsics and
+// (as initial pose, overwritten by the perturbation) its true pose.
+std::vector<AlignInput> LoadInputsFromTruth(const Dataset& ds, const std::map<std::uint64_t, const FramePose*>& truth,
+                                            const AlignOptions& o) {
+  const int channels = o.use_colour && o.estimator == AlignEstimator::kParzen ? 3 : 1;
+  std::vector<AlignInput> out;
+  for (const FrameTag* t : ds.Frames(Pass::kColour)) {
+    auto it = truth.find(t->seq);
+    if (it == truth.end()) throw Error("ground truth has no pose for colour frame seq " + std::to_string(t->seq));
+    AlignInput in;
+    in.frame = *it->second;
+    in.frame.file = FrameFileName(*t);
+    in.frame.light_id = t->light_id;
+    const Intrinsics& k = in.frame.intrinsics;
+    RgbImage img;
+    ThrowIfError(ReadPng(ds.PathOf(*t), img));
+    if (img.width != k.width || img.height != k.height)
+      throw Error("colour frame seq " + std::to_string(t->seq) + " (" + in.frame.file + ") is " +
+                  std::to_string(img.width) + "x" + std::to_string(img.height) + " but its true intrinsics say " +
+                  std::to_string(k.width) + "x" + std::to_string(k.height));
+    in.image = std::make_shared<AlignImage>(img, channels, o.background_level);
+    out.push_back(std::move(in));
+  }
+  if (out.empty()) throw Error("the capture " + ds.dir + " has no colour frames to align");
+  return out;
+}
+
+// The seqs an imported capture marks as clean silhouettes ($.import.files[].good_silhouette).
+std::set<std::uint64_t> GoodSilhouetteSeqs(const Dataset& ds) {
+  std::set<std::uint64_t> good;
+  const nlohmann::json& c = ds.capture;
+  if (c.is_object() && c.contains("import") && c["import"].is_object() && c["import"].contains("files") &&
+      c["import"]["files"].is_array())
+    for (const nlohmann::json& f : c["import"]["files"])
+      if (f.is_object() && f.value("good_silhouette", false) && f.contains("seq") && f["seq"].is_number_unsigned())
+        good.insert(f["seq"].get<std::uint64_t>());
+  return good;
+}
+
+// Keeps the views the options ask for; throws when none is left or an asked seq is not a colour frame.
+void SelectViews(const Dataset& ds, const EvalAlignOptions& o, std::vector<AlignInput>& inputs) {
+  std::set<std::uint64_t> keep(o.seqs.begin(), o.seqs.end());
+  for (std::uint64_t s : keep)
+    if (std::none_of(inputs.begin(), inputs.end(), [&](const AlignInput& in) { return in.frame.seq == s; }))
+      throw Error("eval-align: seq " + std::to_string(s) + " is not a colour frame of " + ds.dir);
+  std::set<std::uint64_t> good;
+  if (o.good_views_only) {
+    good = GoodSilhouetteSeqs(ds);
+    if (good.empty())
+      throw Error("eval-align: " + ds.dir + " marks no view as a good silhouette (capture.json $.import.files)");
+  }
+  std::vector<AlignInput> kept;
+  for (AlignInput& in : inputs)
+    if ((keep.empty() || keep.count(in.frame.seq)) && (!o.good_views_only || good.count(in.frame.seq)))
+      kept.push_back(std::move(in));
+  if (kept.empty()) throw Error("eval-align: no view of " + ds.dir + " is left to score");
+  inputs = std::move(kept);
+}
+
 }  // namespace
+
+bool HasRigCalibration(const Dataset& ds) {
+  const nlohmann::json& c = ds.calibration.contains("calibration") ? ds.calibration["calibration"] : ds.calibration;
+  return c.is_object() && c.contains("camera") && c["camera"].is_object() && c["camera"].contains("cam_from_table");
+}
 
 nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o) {
   ThrowIfError(o.Check());
@@ -65,12 +132,23 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o) {
   if (Status s = ReadPoses(truth_path, truth); !s.ok())
     throw Error("eval-align needs a capture with ground truth (" + truth_path + "): " + s.message());
   const std::string mesh_path = o.mesh.empty() ? ds.dir + "/ground_truth/mesh.ply" : o.mesh;
+  if (o.mesh.empty() && !std::filesystem::exists(mesh_path))
+    throw Error("eval-align: " + mesh_path + " does not exist: give the model with --mesh (for an imported "
+                "capture, its silhouette hull: etex hull DATASET --out DIR, then --mesh DIR/mesh.ply)");
+  // Without a rig calibration (an imported capture) there is no rig to solve for, and the
+  // frames' intrinsics come from the truth file, one per view.
+  const bool rig_calibration = HasRigCalibration(ds);
+  if (!rig_calibration && std::count(o.modes.begin(), o.modes.end(), AlignMode::kRig))
+    throw Error("eval-align: rig mode needs a rig calibration ($.camera.cam_from_table in " + ds.dir +
+                "/calibration.json), which this capture does not have (an imported data set?); use --modes frame");
   TriMesh mesh;
   ThrowIfError(ReadMeshPly(mesh_path, mesh));
   const AlignModel model(std::move(mesh), o.align, mesh_path);
-  std::vector<AlignInput> inputs = LoadAlignInputs(ds, o.align);
   std::map<std::uint64_t, const FramePose*> by_seq;
   for (const FramePose& f : truth.frames) by_seq[f.seq] = &f;
+  std::vector<AlignInput> inputs =
+      rig_calibration ? LoadAlignInputs(ds, o.align) : LoadInputsFromTruth(ds, by_seq, o.align);
+  SelectViews(ds, o, inputs);
   std::vector<const FramePose*> truth_of;
   for (const AlignInput& in : inputs) {
     auto it = by_seq.find(in.frame.seq);
@@ -91,7 +169,13 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o) {
                         {"trials", o.trials},
                         {"success_px", o.success_px},
                         {"seed", o.seed},
+                        {"truth", truth_path},
+                        {"rig_calibration", rig_calibration},
+                        {"properties", {{"reflectance", o.align.use_reflectance}, {"normal", o.align.use_normal},
+                                        {"colour", o.align.use_colour}}},
+                        {"views", nlohmann::json::array()},
                         {"results", nlohmann::json::array()}};
+  for (const AlignInput& in : inputs) out["views"].push_back(in.frame.seq);
   for (AlignMode mode : o.modes) {
     AlignOptions ao = o.align;
     ao.mode = mode;

@@ -1,4 +1,5 @@
 // etex eval-align DATASET [--trials N] [--json] [--modes frame,rig] [--estimator ...]
+//                 [--mesh M] [--views SEQ,...] [--good-views]
 #include <cstdio>
 
 #include "common/dataset.h"
@@ -20,11 +21,17 @@ int RunEvalAlign(int argc, char** argv) {
                "reprojection error of the mesh vertices in each band, align and report per band and mode the "
                "success rate (final RMS < 1 px), the median final error and the seconds per frame.",
                "etex eval-align"};
-  app.add_option("dataset", dir, "a capture with ground_truth/ (a simulated rig's)")->required();
+  app.add_option("dataset", dir, "a capture with ground_truth/ (a simulated rig's, or an imported data set's)")->required();
   app.add_option("--trials", o.trials, "per band and mode: frames (frame mode) or rig runs (rig mode)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--modes", modes, "modes to score")->check(CLI::IsMember({"frame", "rig"}))->delimiter(',');
+  CLI::Option* modes_opt = app.add_option("--modes", modes, "modes to score (default frame,rig; frame alone on a "
+                                                            "capture without a rig calibration)")
+                               ->check(CLI::IsMember({"frame", "rig"}))
+                               ->delimiter(',');
+  app.add_option("--views", o.seqs, "only these colour frames (seqs, comma-separated)")->delimiter(',');
+  app.add_flag("--good-views", o.good_views_only,
+               "only the views the data set marks as clean silhouettes (an imported Middlebury capture)");
   app.add_option("--mesh", o.mesh, "model to align to (default: the capture's ground_truth/mesh.ply)");
   app.add_option("--rig-frames", o.rig_frames, "frames per rig run, spread over the capture (0: all)")
       ->check(CLI::NonNegativeNumber)
@@ -53,12 +60,15 @@ int RunEvalAlign(int argc, char** argv) {
     }
     o.bands.emplace_back(lo, hi);
   }
-  ThrowIfError(o.Check());
   Dataset ds;
   if (Status s = OpenDataset(dir, ds, false); !s.ok()) {
     std::fprintf(stderr, "etex eval-align: %s\n", s.message().c_str());
     return kExitUsage;
   }
+  // An imported capture's truth is its own per-view calibration: no rig to score by default.
+  const bool rig_calibration = HasRigCalibration(ds);
+  if (!rig_calibration && modes_opt->count() == 0) o.modes = {AlignMode::kFrame};
+  ThrowIfError(o.Check());
   const nlohmann::json r = EvaluateAlignment(ds, o);
   if (json) {
     std::printf("%s\n", r.dump(2).c_str());
@@ -66,6 +76,9 @@ int RunEvalAlign(int argc, char** argv) {
   }
   std::printf("estimator %s, %d trials per band and mode, success = final RMS < %.2f px\n",
               r["estimator"].get<std::string>().c_str(), o.trials, o.success_px);
+  if (!rig_calibration)
+    std::printf("no rig calibration: truth = %s (per-view cameras), frame mode only, %zu views\n",
+                r["truth"].get<std::string>().c_str(), r["views"].size());
   for (const nlohmann::json& b : r["results"])
     std::printf("  %-5s %3.0f-%-3.0f px: success %.3f  median final %.3f px  p90 %.3f px  %.2f s/frame (%d frames)\n",
                 b["mode"].get<std::string>().c_str(), b["band_px"][0].get<double>(), b["band_px"][1].get<double>(),
