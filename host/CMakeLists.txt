@@ -15,6 +15,8 @@ find_package(Open3D REQUIRED)
 set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)
 target_link_libraries(er_host_reconstruct PRIVATE Open3D::Open3D)
 target_link_libraries(er_host_hull PRIVATE er_raycast Open3D::Open3D opencv_core opencv_imgproc)
+# Mesh simplification for the appearance model (host/cells/mesh_simplify.cpp).
+target_link_libraries(er_host_cells PRIVATE Open3D::Open3D)
 
 file(GLOB ETEX_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exe/*.cpp)
 add_executable(etex ${ETEX_SRC})

@@ -31,6 +31,7 @@ const Command kCommands[] = {
     {"import", &RunImport, "bring range scans, point clouds, meshes or Middlebury views into a dataset"},
     {"reconstruct", &RunReconstruct, "build the mesh from the capture's range pass"},
     {"interp", &RunInterp, "render interpolated poses (eigenspace interpolation) every --step degrees"},
+    {"simplify", &RunSimplify, "decimate a mesh for the appearance model (fewer, larger cells)"},
 };
 
 void Usage(std::FILE* out) {
