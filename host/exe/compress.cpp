@@ -33,6 +33,9 @@ int RunCompress(int argc, char** argv) {
   app.add_option("--mean", mean, "mean removed per cell: texel (per-texel) | scalar (the paper's E)")
       ->capture_default_str();
   app.add_option("--quant", quant, "storage of V and G: f32 | f32z | q16 | q8")->capture_default_str();
+  // On the default simulated capture (GT mesh and poses, q8): 0.3 takes the model from 17.2 to
+  // 11.5 MB for +0.03 error per pixel; 0.6 gives 9.8 MB at +0.15 (docs/cells.md, "Model size").
+  o.write.quant_error = 0.3;
   app.add_option("--quant-error", o.write.quant_error,
                  "q8/q16: RMS error per value (0..255) quantising V and G may add; coarser steps for "
                  "low-variance dimensions (0: steps from the code width alone)")
