@@ -11,6 +11,5 @@ foreach(src ${BENCH_SRC})
   endif()
   target_compile_definitions(${name} PRIVATE ER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
-# The mesh decimation of the cell-size sweep (scripts/bench-compression) and the JPEG baseline.
-target_link_libraries(bench_decimate PRIVATE Open3D::Open3D)
+# The JPEG baseline of scripts/bench-compression.
 target_link_libraries(bench_baselines PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
