@@ -1,6 +1,9 @@
 // etex interp MODEL --step DEG --out DIR [--method linear|cubic] [--light ID] [--from DEG --to DEG]
 // Renders the model every --step degrees of table angle, each cell's coefficients interpolated
 // in its eigenspace, into DIR/interp_<angle*1000 as %06d>.png, and writes DIR/index.json.
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -74,6 +77,7 @@ int RunInterp(int argc, char** argv) {
   std::filesystem::create_directories(out_dir);
   nlohmann::json frames = nlohmann::json::array();
   const auto t0 = std::chrono::steady_clock::now();
+  const bool tty = isatty(fileno(stderr)) != 0;
   double max_gap = 0;
   for (std::size_t i = 0; i < angles.size(); ++i) {
     const double a = angles[i];
@@ -94,8 +98,12 @@ int RunInterp(int argc, char** argv) {
                       {"pose", pose != SIZE_MAX ? nlohmann::json(pose) : nlohmann::json(nullptr)},
                       {"stand_in_pixels", stand_in}});
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "etex interp: %zu/%zu  %.3f deg%s  %.2f s/frame\n", i + 1, angles.size(), wrapped,
-                 pose != SIZE_MAX ? " (captured)" : "", secs / static_cast<double>(i + 1));
+    // Every frame on a terminal (one line, overwritten); in a log, every tenth of the run.
+    const bool last = i + 1 == angles.size();
+    if (tty || last || (i + 1) % std::max<std::size_t>(1, angles.size() / 10) == 0)
+      std::fprintf(stderr, "%setex interp: %zu/%zu  %.3f deg%s  %.2f s/frame%s", tty ? "\r" : "", i + 1,
+                   angles.size(), wrapped, pose != SIZE_MAX ? " (captured)" : tty ? "           " : "",
+                   secs / static_cast<double>(i + 1), tty && !last ? "" : "\n");
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::json index = {{"model", model_path},
