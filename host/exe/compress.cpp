@@ -40,6 +40,9 @@ int RunCompress(int argc, char** argv) {
                  "q8/q16: RMS error per value (0..255) quantising V and G may add; coarser steps for "
                  "low-variance dimensions (0: steps from the code width alone)")
       ->capture_default_str();
+  app.add_option("--export-cells", o.export_cells,
+                 "also write every cell matrix (first light) to this folder as .npy + index.json, the input "
+                 "of bench_eigen --in");
   app.add_option("--cell-size", cell_size, "fixed (the paper: from the largest triangle) | adaptive")
       ->capture_default_str();
   app.add_option("--texel-px", o.cells.texel_px, "pixels per texel step at a triangle's largest projection")

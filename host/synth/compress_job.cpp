@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "common/log.h"
+#include "host/eigen/cell_export.h"
 #include "host/synth/image_error.h"
 #include "host/synth/render_view.h"
 #include "host/synth/spectrum.h"
@@ -111,6 +112,7 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
   CompressOptions pca = options.compress;
   if (options.spectrum_dims > 0) pca.keep_eigenvalues = true, pca.eigen.list_eigenvalues = options.spectrum_dims;
   std::vector<SpectrumAccumulator> spectra(lights.size(), SpectrumAccumulator(std::max(1, options.spectrum_dims)));
+  std::vector<CellInput> exported;  // options.export_cells: the first light's cell matrices
   const auto t_cells = Clock::now();
   for (std::size_t li = 0; li < lights.size(); ++li) {
     LightTotals& L = per_light[li];
@@ -127,6 +129,7 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
     BuildCells(mesh, *caster, light_frames, [&](std::size_t i) { return load(global[i]); }, sides, options.cells,
                options.compress.eigen,
                [&](std::vector<CellInput>& batch) {
+                 if (!options.export_cells.empty() && li == 0) exported.insert(exported.end(), batch.begin(), batch.end());
                  const auto t0 = Clock::now();
                  CompressResult r = CompressCells(batch, pca);
                  if (options.spectrum_dims > 0) spectra[li].Add(r);
@@ -157,6 +160,11 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
     AddBuildStats(stats, ls, li == 0);
   }
   const double seconds_cells = Since(t_cells) - seconds_pca;
+  if (!options.export_cells.empty()) {
+    ExportCells(options.export_cells, exported);
+    log->info("{} cells of light {} exported to {}", exported.size(), lights.front(), options.export_cells);
+    exported = {};
+  }
 
   CellModelMeta meta;
   meta.mesh_path = std::filesystem::absolute(mesh_path).string();

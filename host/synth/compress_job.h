@@ -30,6 +30,9 @@ struct CompressJobOptions {
   int background_level = 12;
   // Also write the synthesised frames as PNG into this folder ("" = none).
   std::string synth_dir;
+  // Also write every cell matrix of the first light here (cell_NNNNNN.npy + index.json, the input
+  // of bench_eigen --in), so the speed benchmark runs on a capture's own cells ("" = none).
+  std::string export_cells;
   // Figure 4's spectrum (host/synth/spectrum.h) over this many dimensions, stored in the
   // metrics as "spectrum" (and per light) so etex report need not cut the cells again; 0 = none.
   int spectrum_dims = 30;
