@@ -44,11 +44,22 @@ void ReadCameraCalibration(const nlohmann::json& calibration, Intrinsics& k, Pos
   ThrowIfError(PoseFromJson(cam["cam_from_table"], cam_from_table, "calibration.json: $.camera.cam_from_table"));
 }
 
+std::shared_ptr<AlignImage> LoadAlignImage(const Dataset& ds, const FrameTag& t, const Intrinsics& k,
+                                           const AlignOptions& o, const char* k_source) {
+  const int channels = o.use_colour && o.estimator == AlignEstimator::kParzen ? 3 : 1;
+  RgbImage img;
+  ThrowIfError(ReadPng(ds.PathOf(t), img));
+  if (img.width != k.width || img.height != k.height)
+    throw Error("colour frame seq " + std::to_string(t.seq) + " (" + FrameFileName(t) + ") is " +
+                std::to_string(img.width) + "x" + std::to_string(img.height) + " but " + k_source + " says " +
+                std::to_string(k.width) + "x" + std::to_string(k.height));
+  return std::make_shared<AlignImage>(img, channels, o.background_level);
+}
+
 std::vector<AlignInput> LoadAlignInputs(const Dataset& ds, const AlignOptions& o) {
   Intrinsics k;
   Pose3 cam_from_table;
   ReadCameraCalibration(ds.calibration, k, cam_from_table);
-  const int channels = o.use_colour && o.estimator == AlignEstimator::kParzen ? 3 : 1;
   std::vector<AlignInput> out;
   for (const FrameTag* t : ds.Frames(Pass::kColour)) {
     AlignInput in;
@@ -60,13 +71,7 @@ std::vector<AlignInput> LoadAlignInputs(const Dataset& ds, const AlignOptions& o
     in.frame.cam_from_world = cam_from_table * TableFromWorld(t->measured_angle_deg);
     if (!std::isfinite(t->measured_angle_deg) || !PoseFinite(in.frame.cam_from_world))
       throw Error("colour frame seq " + std::to_string(t->seq) + ": the initial pose is not finite");
-    RgbImage img;
-    ThrowIfError(ReadPng(ds.PathOf(*t), img));
-    if (img.width != k.width || img.height != k.height)
-      throw Error("colour frame seq " + std::to_string(t->seq) + " (" + in.frame.file + ") is " +
-                  std::to_string(img.width) + "x" + std::to_string(img.height) + " but the calibration says " +
-                  std::to_string(k.width) + "x" + std::to_string(k.height));
-    in.image = std::make_shared<AlignImage>(img, channels, o.background_level);
+    in.image = LoadAlignImage(ds, *t, k, o, "the calibration");
     out.push_back(std::move(in));
   }
   if (out.empty()) throw Error("the capture " + ds.dir + " has no colour frames to align");

@@ -48,6 +48,11 @@ struct AlignInput {
 
 // Loads the colour frames of the capture with their initial poses (calibration * tagged angle).
 // Throws for an unreadable image, one whose size differs from the intrinsics, a non-finite pose.
+// Colour frame t's image for the aligner, refused when its size is not k's; `k_source` names
+// where k came from in that message ("the calibration", "its true intrinsics").
+std::shared_ptr<AlignImage> LoadAlignImage(const Dataset& ds, const FrameTag& t, const Intrinsics& k,
+                                           const AlignOptions& o, const char* k_source);
+
 std::vector<AlignInput> LoadAlignInputs(const Dataset& ds, const AlignOptions& o);
 
 // Throws er::Error naming the frame when the image does not see the model at its initial pose

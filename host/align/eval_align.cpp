@@ -63,7 +63,6 @@ struct BandStats {
 // (as initial pose, overwritten by the perturbation) its true pose.
 std::vector<AlignInput> LoadInputsFromTruth(const Dataset& ds, const std::map<std::uint64_t, const FramePose*>& truth,
                                             const AlignOptions& o) {
-  const int channels = o.use_colour && o.estimator == AlignEstimator::kParzen ? 3 : 1;
   std::vector<AlignInput> out;
   for (const FrameTag* t : ds.Frames(Pass::kColour)) {
     auto it = truth.find(t->seq);
@@ -73,13 +72,7 @@ std::vector<AlignInput> LoadInputsFromTruth(const Dataset& ds, const std::map<st
     in.frame.file = FrameFileName(*t);
     in.frame.light_id = t->light_id;
     const Intrinsics& k = in.frame.intrinsics;
-    RgbImage img;
-    ThrowIfError(ReadPng(ds.PathOf(*t), img));
-    if (img.width != k.width || img.height != k.height)
-      throw Error("colour frame seq " + std::to_string(t->seq) + " (" + in.frame.file + ") is " +
-                  std::to_string(img.width) + "x" + std::to_string(img.height) + " but its true intrinsics say " +
-                  std::to_string(k.width) + "x" + std::to_string(k.height));
-    in.image = std::make_shared<AlignImage>(img, channels, o.background_level);
+    in.image = LoadAlignImage(ds, *t, k, o, "ground_truth/poses.json");
     out.push_back(std::move(in));
   }
   if (out.empty()) throw Error("the capture " + ds.dir + " has no colour frames to align");
