@@ -33,11 +33,16 @@ AlignModel::AlignModel(TriMesh mesh, const AlignOptions& o, const std::string& n
   if (pool_->points().empty()) throw Error("mesh " + name + " has no surface area: nothing to align to");
 }
 
-void ReadCameraCalibration(const nlohmann::json& calibration, Intrinsics& k, Pose3& cam_from_table) {
+const nlohmann::json* CameraCalibrationJson(const nlohmann::json& calibration) {
   const nlohmann::json& c = calibration.contains("calibration") ? calibration["calibration"] : calibration;
-  if (!c.is_object() || !c.contains("camera") || !c["camera"].is_object())
-    throw Error("calibration.json: $.camera: expected the colour camera's calibration");
-  const nlohmann::json& cam = c["camera"];
+  if (!c.is_object() || !c.contains("camera") || !c["camera"].is_object()) return nullptr;
+  return &c["camera"];
+}
+
+void ReadCameraCalibration(const nlohmann::json& calibration, Intrinsics& k, Pose3& cam_from_table) {
+  const nlohmann::json* camera = CameraCalibrationJson(calibration);
+  if (!camera) throw Error("calibration.json: $.camera: expected the colour camera's calibration");
+  const nlohmann::json& cam = *camera;
   if (!cam.contains("intrinsics")) throw Error("calibration.json: $.camera.intrinsics is missing");
   if (!cam.contains("cam_from_table")) throw Error("calibration.json: $.camera.cam_from_table is missing");
   ThrowIfError(IntrinsicsFromJson(cam["intrinsics"], k, "calibration.json: $.camera.intrinsics"));

@@ -36,6 +36,8 @@ class AlignModel {
   std::unique_ptr<SurfacePool> pool_;
 };
 
+// calibration.json's $.camera object (the file's own or under "calibration"), or null.
+const nlohmann::json* CameraCalibrationJson(const nlohmann::json& calibration);
 // The rig calibration recorded with the capture ($.camera.intrinsics, $.camera.cam_from_table;
 // a top-level "calibration" wrapper is accepted too).
 void ReadCameraCalibration(const nlohmann::json& calibration, Intrinsics& k, Pose3& cam_from_table);

@@ -114,8 +114,8 @@ void SelectViews(const Dataset& ds, const EvalAlignOptions& o, std::vector<Align
 }  // namespace
 
 bool HasRigCalibration(const Dataset& ds) {
-  const nlohmann::json& c = ds.calibration.contains("calibration") ? ds.calibration["calibration"] : ds.calibration;
-  return c.is_object() && c.contains("camera") && c["camera"].is_object() && c["camera"].contains("cam_from_table");
+  const nlohmann::json* camera = CameraCalibrationJson(ds.calibration);
+  return camera && camera->contains("cam_from_table");
 }
 
 nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o) {
