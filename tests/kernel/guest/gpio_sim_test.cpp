@@ -72,18 +72,10 @@ class EdgeRecorder {
     std::vector<Nanos> rising;
     int level = 0;
     for (std::string line; std::getline(f, line);) {
-      // "  guest_tests-83  [001] .....  41.502811: gpio_value: 512 set 1"
-      const auto at = line.find(": gpio_value: ");
-      if (at == std::string::npos) continue;
-      unsigned gpio = 0;
-      char op[8] = {};
-      int value = 0;
-      if (std::sscanf(line.c_str() + at + 14, "%u %7s %d", &gpio, op, &value) != 3) continue;
-      if (static_cast<int>(gpio) != gpio_ || std::string(op) != "set") continue;
-      const auto space = line.rfind(' ', at - 1);
-      const double t = std::atof(line.substr(space + 1, at - space - 1).c_str());
-      if (value == 1 && level == 0) rising.push_back(static_cast<Nanos>(t * 1e9));
-      level = value;
+      guest::GpioSet set;
+      if (!guest::ParseGpioSet(line, set) || set.gpio != gpio_) continue;
+      if (set.value == 1 && level == 0) rising.push_back(static_cast<Nanos>(set.seconds * 1e9));
+      level = set.value;
     }
     return rising;
   }

@@ -53,6 +53,26 @@ inline int SimChipBase() {
 
 // The emulated table: whole motor steps, `rev` per revolution; the index sensor is asserted
 // (line high) while the table is within `half_width` steps of 0 (mod rev).
+// One value set on a GPIO line, from a line of the kernel's gpio_value tracepoint:
+// "  guest_tests-83  [001] .....  41.502811: gpio_value: 512 set 1" (time in s of the trace clock).
+struct GpioSet {
+  int gpio = -1;
+  int value = 0;
+  double seconds = 0;
+};
+inline bool ParseGpioSet(const std::string& line, GpioSet& out) {
+  const auto at = line.find(": gpio_value: ");
+  if (at == std::string::npos) return false;
+  unsigned gpio = 0;
+  char op[8] = {};
+  int value = 0;
+  if (std::sscanf(line.c_str() + at + 14, "%u %7s %d", &gpio, op, &value) != 3) return false;
+  if (std::strcmp(op, "set") != 0) return false;
+  const auto space = line.rfind(' ', at - 1);
+  out = {static_cast<int>(gpio), value, std::atof(line.substr(space + 1, at - space - 1).c_str())};
+  return true;
+}
+
 class SensorEmulator {
  public:
   static constexpr const char* kInstance = "/sys/kernel/tracing/instances/er-index-emu";
@@ -147,23 +167,16 @@ class SensorEmulator {
       cv_.notify_all();
       return;
     }
-    const auto at = line.find(": gpio_value: ");
-    if (at == std::string::npos) return;
-    unsigned gpio = 0;
-    char op[8] = {};
-    int value = 0;
-    if (std::sscanf(line.c_str() + at + 14, "%u %7s %d", &gpio, op, &value) != 3) return;
-    if (std::strcmp(op, "set") != 0) return;
-    if (static_cast<int>(gpio) == dir_gpio_) {
-      dir_ = value ? +1 : -1;
+    GpioSet set;
+    if (!ParseGpioSet(line, set)) return;
+    if (set.gpio == dir_gpio_) {
+      dir_ = set.value ? +1 : -1;
       return;
     }
-    if (static_cast<int>(gpio) != step_gpio_) return;
-    const bool rising = value == 1 && step_level_ == 0;
-    step_level_ = value;
+    if (set.gpio != step_gpio_) return;
+    const bool rising = set.value == 1 && step_level_ == 0;
+    step_level_ = set.value;
     if (!rising) return;
-    const auto space = line.rfind(' ', at - 1);
-    const double edge_s = std::atof(line.substr(space + 1, at - space - 1).c_str());
     bool changed = false;
     bool level = false;
     {
@@ -184,7 +197,7 @@ class SensorEmulator {
     WritePull(level);
     timespec ts{};
     clock_gettime(CLOCK_MONOTONIC, &ts);
-    const double ms = (static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9 - edge_s) * 1e3;
+    const double ms = (static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9 - set.seconds) * 1e3;
     std::lock_guard<std::mutex> lock(mu_);
     worst_ms_ = std::max(worst_ms_, ms);
   }
