@@ -14,6 +14,7 @@
 #include "common/atomic_file.h"
 #include "common/log.h"
 #include "host/exe/commands.h"
+#include "host/exe/render_cli.h"
 #include "host/synth/interp.h"
 #include "host/synth/render_view.h"
 #include "host/synth/synth_model.h"
@@ -21,9 +22,10 @@
 namespace er {
 
 int RunInterp(int argc, char** argv) {
-  std::string model_path, out_dir, mesh_path, method_name = "cubic", background = "black", log_level = "warn";
+  std::string model_path, out_dir, method_name = "cubic", log_level = "warn";
+  RenderCli render;
   double step = 0, from = 0, to = 360;
-  int light = -1, threads = 0;
+  int light = -1;
   InterpOptions io;
   CLI::App app{"Render the model at every --step degrees of table angle: each cell's coefficient rows G "
                "interpolated as a function of the angle, then synthesised (R = g V^T + mean). A captured "
@@ -40,10 +42,7 @@ int RunInterp(int argc, char** argv) {
   app.add_option("--max-gap", io.max_gap_deg,
                  "a cell not seen over a wider span of angle is drawn from its nearest pose (0: 2.5 x the capture's step)")
       ->capture_default_str();
-  app.add_option("--background", background, "black | transparent (RGBA PNG)")
-      ->check(CLI::IsMember({"black", "transparent"}))->capture_default_str();
-  app.add_option("--mesh", mesh_path, "the mesh (default: the path recorded in the model)");
-  app.add_option("--threads", threads, "worker threads (0: all cores)");
+  render.Add(app);
   AddLogLevel(app, log_level);
   if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
   if (!ApplyLogLevel(log_level)) return kExitUsage;
@@ -71,7 +70,7 @@ int RunInterp(int argc, char** argv) {
     }
   }
 
-  std::unique_ptr<SynthModel> m = SynthModel::Open(ReadModel(model_path), mesh_path);
+  std::unique_ptr<SynthModel> m = SynthModel::Open(ReadModel(model_path), render.mesh_path);
   const int light_id = light >= 0 ? light : m->lights().front();
   m->LightIndex(light_id);  // refuses a light the model does not hold
   std::filesystem::create_directories(out_dir);
@@ -85,12 +84,12 @@ int RunInterp(int argc, char** argv) {
     max_gap = g.max_gap_deg();
     const Pose3 cam_from_world = CamFromWorldAtAngle(*m, a, light_id);
     const SynthImage s = RenderView(*m, cam_from_world, IntrinsicsAtAngle(*m, a, light_id), g,
-                                    RenderOptions{2, threads, light_id});
+                                    RenderOptions{2, render.threads, light_id});
     const double wrapped = WrapDeg(a);
     char name[40];
     std::snprintf(name, sizeof name, "interp_%06ld.png", std::lround(wrapped * 1000.0) % 360000);
     const std::string path = out_dir + "/" + name;
-    ThrowIfError(background == "transparent" ? WritePngRgba(path, s.rgb, s.alpha) : WritePng(path, s.rgb));
+    ThrowIfError(render.Write(path, s));
     const std::size_t pose = CapturedPoseAt(*m, a, light_id, io.same_angle_deg);
     std::uint64_t stand_in = 0;
     for (std::uint8_t src : s.source) stand_in += src == kPixelApproxRow || src == kPixelNoCell;

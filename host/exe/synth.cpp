@@ -6,6 +6,7 @@
 
 #include "common/log.h"
 #include "host/exe/commands.h"
+#include "host/exe/render_cli.h"
 #include "host/synth/interp.h"
 #include "host/synth/light_sum.h"
 #include "host/synth/render_view.h"
@@ -14,11 +15,10 @@
 namespace er {
 
 int RunSynth(int argc, char** argv) {
-  std::string model_path, out, mesh_path, background = "black", log_level = "warn", method_name = "cubic",
-      sum_name = "linear";
+  std::string model_path, out, log_level = "warn", method_name = "cubic", sum_name = "linear";
+  RenderCli render;
   int frame = -1;
   double angle = 0;
-  int threads = 0;
   std::vector<int> lights;
   std::vector<double> weights;
   CLI::App app{"Render the model's mesh with every cell's synthesised texture (R = g V^T + mean): at a "
@@ -36,10 +36,7 @@ int RunSynth(int argc, char** argv) {
   app.add_option("--sum", sum_name, "where the lights are summed: linear (light) | values (0..255 codes)")
       ->capture_default_str();
   app.add_option("--out", out, "PNG to write")->required();
-  app.add_option("--background", background, "black | transparent (RGBA PNG)")
-      ->check(CLI::IsMember({"black", "transparent"}))->capture_default_str();
-  app.add_option("--mesh", mesh_path, "the mesh (default: the path recorded in the model)");
-  app.add_option("--threads", threads, "worker threads (0: all cores)");
+  render.Add(app);
   AddLogLevel(app, log_level);
   if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
   if (!ApplyLogLevel(log_level)) return kExitUsage;
@@ -72,7 +69,7 @@ int RunSynth(int argc, char** argv) {
   const InterpMethod method = ParseInterpMethod(method_name);
   const LightSumSpace space = ParseLightSumSpace(sum_name);
 
-  std::unique_ptr<SynthModel> m = SynthModel::Open(ReadModel(model_path), mesh_path);
+  std::unique_ptr<SynthModel> m = SynthModel::Open(ReadModel(model_path), render.mesh_path);
   for (int l : lights) m->LightIndex(l);  // refuses a light the model does not hold
   Pose3 cam_from_world;
   Intrinsics K;
@@ -97,7 +94,7 @@ int RunSynth(int argc, char** argv) {
   SynthImage s;
   if (lights.empty()) {
     const int light = f->count() > 0 ? frame_light : m->lights().front();
-    const RenderOptions ro{2, threads, light};
+    const RenderOptions ro{2, render.threads, light};
     if (f->count() > 0)
       s = RenderView(*m, cam_from_world, K, CapturedPoseCoefficients(static_cast<std::size_t>(frame)), ro);
     else
@@ -113,9 +110,9 @@ int RunSynth(int argc, char** argv) {
       own.push_back(std::make_unique<InterpolatedCoefficients>(*m, deg, method, l));
       sources.push_back(own.back().get());
     }
-    s = RenderLightSum(*m, cam_from_world, K, lights, weights, sources, space, RenderOptions{2, threads, -1});
+    s = RenderLightSum(*m, cam_from_world, K, lights, weights, sources, space, RenderOptions{2, render.threads, -1});
   }
-  ThrowIfError(background == "transparent" ? WritePngRgba(out, s.rgb, s.alpha) : WritePng(out, s.rgb));
+  ThrowIfError(render.Write(out, s));
   const std::size_t captured = CapturedPoseAt(*m, deg, lights.front());
   std::string what;
   for (std::size_t i = 0; i < lights.size(); ++i)
