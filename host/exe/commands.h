@@ -53,6 +53,9 @@ inline CLI::Validator Positive() {
 // Parses a subcommand's arguments. Returns -1 to go on, else the exit code to return:
 // 0 after --help, kExitUsage (with CLI11's message) for a bad argument.
 int ParseCli(CLI::App& app, int argc, char** argv);
+// The same, after adding --log-level (bound to `log_level`) and then applying it; a bad level
+// spec also gives kExitUsage, with a message.
+int ParseCli(CLI::App& app, int argc, char** argv, std::string& log_level);
 // Adds --log-level to `app`; call ApplyLogLevel after parsing.
 void AddLogLevel(CLI::App& app, std::string& spec);
 // false (and a message on stderr) when the spec is bad.

@@ -64,9 +64,7 @@ int RunCompress(int argc, char** argv) {
   app.add_option("--memory-mb", o.cells.memory_mb, "memory for cell rows held at once")->capture_default_str();
   app.add_option("--synth-dir", o.synth_dir, "also write the synthesised frames here");
   app.add_flag("--no-eval", no_eval, "skip synthesising the captured poses (no error metrics)");
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   o.compress.eigen.mean = ParseMeanMode(mean == "texel" ? "per-texel" : mean);
   o.write.encoding = ParseModelEncoding(quant);
   o.cells.cell_size = ParseCellSizeMode(cell_size);

@@ -65,6 +65,12 @@ bool ApplyLogLevel(const std::string& spec) {
   return false;
 }
 
+int ParseCli(CLI::App& app, int argc, char** argv, std::string& log_level) {
+  AddLogLevel(app, log_level);
+  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
+  return ApplyLogLevel(log_level) ? -1 : kExitUsage;
+}
+
 }  // namespace er
 
 int main(int argc, char** argv) {

@@ -33,9 +33,7 @@ int RunEvalInterp(int argc, char** argv) {
   app.add_option("--work", work, "folder for the training model (default DATASET/etex/eval-interp)");
   app.add_option("--threads", o.threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_flag("--json", json, "print the result as one JSON object (also written to WORK/eval-interp.json)");
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   o.method = ParseInterpMethod(method);
   o.compress.write.encoding = ParseModelEncoding(quant);
   o.compress.compress.threads = o.compress.cells.threads = o.threads;

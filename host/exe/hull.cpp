@@ -30,9 +30,7 @@ int RunHull(int argc, char** argv) {
   app.add_option("--smooth", o.surface.smooth_iterations, "Taubin smoothing passes")->capture_default_str();
   app.add_flag("--all-views", o.all_views, "carve with every view, also those the data set marks as bad silhouettes");
   app.add_flag("--json", json, "print hull.json on stdout");
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   ThrowIfError(o.Check());
   if (!std::filesystem::is_directory(dir)) {
     std::fprintf(stderr, "etex hull: %s: no such folder\n", dir.c_str());

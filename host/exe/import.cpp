@@ -42,9 +42,7 @@ int RunImport(int argc, char** argv) {
   CLI::App* mb = app.add_subcommand("middlebury", "a Middlebury multi-view folder (*_par.txt)");
   mb->add_option("dir", dir, "the folder with the images and *_par.txt")->required();
   mb->add_option("--out", out, "the dataset folder to create")->required();
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
 
   if (mb->parsed()) {
     ImportMiddlebury(dir, out);

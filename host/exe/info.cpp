@@ -21,9 +21,7 @@ int RunInfo(int argc, char** argv) {
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("--no-verify", no_verify,
                "skip checking the stored files (presence, CRC32C): faster, checks the tags only");
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   Dataset d;
   if (Status s = OpenDataset(dir, d, !no_verify); !s.ok()) {
     std::fprintf(stderr, "etex info: %s\n", s.message().c_str());

@@ -43,9 +43,7 @@ int RunInterp(int argc, char** argv) {
                  "a cell not seen over a wider span of angle is drawn from its nearest pose (0: 2.5 x the capture's step)")
       ->capture_default_str();
   render.Add(app);
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   if (!std::isfinite(step) || step < 0.001) {
     std::fprintf(stderr, "etex interp: --step must be a number >= 0.001 degrees, got %g\n", step);
     return kExitUsage;

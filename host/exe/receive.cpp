@@ -29,9 +29,7 @@ int RunReceive(int argc, char** argv) {
       ->check(Positive());
   app.add_option("--from-spool", from_spool,
                  "a rig's spool folder (<spool>/<session>/<seq>.msg) to ingest instead of listening");
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   if (!from_spool.empty()) {
     SpoolImportResult r;
     if (Status s = ImportSpool(from_spool, o.out_dir, r); !s.ok()) {

@@ -33,9 +33,7 @@ int RunReconstruct(int argc, char** argv) {
                  "DATASET/ground_truth/mesh.ply): adds \"truth\" to the report");
   app.add_option("--threads", o.surface.threads, "worker threads (0: all cores)")
       ->capture_default_str();
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   if (out.empty()) out = dataset + "/etex";
   o.registration.multiview.threads = o.surface.threads;
 

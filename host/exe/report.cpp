@@ -30,9 +30,7 @@ int RunReport(int argc, char** argv) {
                "when MODEL.json has no spectrum, do not rebuild the cells for Figure 4 (the page says so)");
   app.add_option("--threads", o.threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_flag("--json", json, "print the summary as one JSON object");
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   o.recompute_spectrum = !no_spectrum;
   const nlohmann::json s = RunReport(o);
   if (json) {

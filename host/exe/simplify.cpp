@@ -24,9 +24,7 @@ int RunSimplify(int argc, char** argv) {
   app.add_flag("--allow-non-manifold", allow_non_manifold,
                "write the result even when decimation pinched a manifold input");
   app.add_flag("--json", json, "print the counts as one JSON object");
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   o.require_manifold = !allow_non_manifold;
   if (const Status st = o.Check(); !st.ok()) {
     std::fprintf(stderr, "etex simplify: --triangles: %s\n", st.message().c_str());

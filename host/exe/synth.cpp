@@ -37,9 +37,7 @@ int RunSynth(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out", out, "PNG to write")->required();
   render.Add(app);
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   if (f->count() == 0 && a->count() == 0) {
     std::fprintf(stderr, "etex synth: give --frame N or --angle DEG\n");
     return kExitUsage;
