@@ -38,6 +38,40 @@ T At(std::span<const std::uint8_t> b, std::size_t off) {
   return v;
 }
 
+constexpr const char* kSectionNames[model_record::kV3Sections] = {"records", "column headers", "mean codes",
+                                                                  "V codes", "G codes"};
+
+// v3: the section lengths, then every record read from the sections in step; each section must
+// be used up exactly.
+void DecodeBodyV3(std::span<const std::uint8_t> body, std::uint32_t cell_count, std::uint32_t pose_count,
+                  const std::string& name, Model& model) {
+  ByteReader head(body, name);
+  std::uint64_t len[model_record::kV3Sections], total = 0;
+  for (int s = 0; s < model_record::kV3Sections; ++s) {
+    len[s] = head.GetVarint("section length", body.size());
+    total += len[s];
+  }
+  if (total != head.remaining())
+    Fail(name, "inconsistent sizes: sections hold " + std::to_string(total) + " bytes, the body has " +
+                   std::to_string(head.remaining()) + " after their lengths");
+  model_record::SectionsIn in;
+  std::size_t at = head.position();
+  for (int s = 0; s < model_record::kV3Sections; ++s) {
+    in.r.emplace_back(body.subspan(at, len[s]), name + ": section " + kSectionNames[s]);
+    at += len[s];
+  }
+  if (cell_count > len[0] / model_record::kMinBytesV3)
+    Fail(name, "inconsistent sizes: " + std::to_string(cell_count) + " cells cannot fit in " + std::to_string(len[0]) +
+                   " record bytes");
+  model.cells.reserve(cell_count);
+  model_record::PrevV3 prev;
+  for (std::uint32_t i = 0; i < cell_count; ++i) model.cells.push_back(model_record::GetCellV3(in, prev, pose_count, name));
+  for (int s = 0; s < model_record::kV3Sections; ++s)
+    if (in.r[s].remaining() != 0)
+      Fail(name, std::string("inconsistent sizes: ") + std::to_string(in.r[s].remaining()) + " bytes after the last cell in section " +
+                     kSectionNames[s]);
+}
+
 }  // namespace
 
 ModelEncoding ParseModelEncoding(const std::string& name) {
@@ -63,6 +97,8 @@ Status ModelWriteOptions::Check() const {
       return {Code::kInvalidArgument, "array bits " + std::to_string(bits) + ": expected -1, 0, 8 or 16"};
   if (!(quant_error >= 0.0 && quant_error < 64.0))
     return {Code::kInvalidArgument, "quant_error: expected 0 <= value < 64"};
+  if (version != 2 && version != 3)
+    return {Code::kInvalidArgument, "version " + std::to_string(version) + ": expected 2 or 3"};
   if (zstd_level < 1 || zstd_level > ZSTD_maxCLevel())
     return {Code::kInvalidArgument, "zstd_level " + std::to_string(zstd_level) + ": expected 1.." +
                                         std::to_string(ZSTD_maxCLevel())};
@@ -79,9 +115,20 @@ std::vector<std::uint8_t> EncodeModel(const Model& model, const ModelWriteOption
   if (options.g_bits >= 0) bits.G = options.g_bits;
   std::vector<std::uint8_t> body;
   ByteWriter bw(body);
-  for (const ModelCell& c : model.cells) {
-    CheckCell(c, model.pose_count);
-    model_record::PutCellV2(bw, c, model.pose_count, bits, options.quant_error);
+  if (options.version == 2) {
+    for (const ModelCell& c : model.cells) {
+      CheckCell(c, model.pose_count);
+      model_record::PutCellV2(bw, c, model.pose_count, bits, options.quant_error);
+    }
+  } else {
+    model_record::SectionsOut sections;
+    model_record::PrevV3 prev;
+    for (const ModelCell& c : model.cells) {
+      CheckCell(c, model.pose_count);
+      model_record::PutCellV3(sections, prev, c, model.pose_count, bits, options.quant_error);
+    }
+    for (const auto& s : sections.bytes) bw.PutVarint(s.size());
+    for (const auto& s : sections.bytes) bw.PutArray<std::uint8_t>(s);
   }
   const std::uint64_t raw_len = body.size();
   if (options.encoding.zstd) {
@@ -97,7 +144,7 @@ std::vector<std::uint8_t> EncodeModel(const Model& model, const ModelWriteOption
   out.reserve(kModelHeaderSize + meta.size() + body.size());
   ByteWriter w(out);
   w.PutArray<char>(std::span<const char>(kModelMagic, 8));
-  w.Put<std::uint16_t>(kModelVersion);
+  w.Put<std::uint16_t>(static_cast<std::uint16_t>(options.version));
   w.Put<std::uint16_t>(options.encoding.zstd ? kModelFlagZstd : 0);
   w.Put<std::uint32_t>(kModelHeaderSize);
   w.Put<std::uint8_t>(static_cast<std::uint8_t>(s));
@@ -132,8 +179,8 @@ Model DecodeModel(std::span<const std::uint8_t> b, const std::string& name,
   if (std::memcmp(b.data(), kModelMagic, 8) != 0) Fail(name, "bad magic: not an ETEXMDL1 model file");
   if (b.size() < 10) Fail(name, "truncated header: " + std::to_string(b.size()) + " bytes, a model header is 64");
   const auto version = At<std::uint16_t>(b, 8);
-  if (version != 1 && version != kModelVersion)
-    Fail(name, "unknown version " + std::to_string(version) + " (this reader knows 1 and " + std::to_string(kModelVersion) + ")");
+  if (version < 1 || version > kModelVersion)
+    Fail(name, "unknown version " + std::to_string(version) + " (this reader knows 1 to " + std::to_string(kModelVersion) + ")");
   if (b.size() < kModelHeaderSize)
     Fail(name, "truncated header: " + std::to_string(b.size()) + " bytes, a model header is 64");
   if (At<std::uint32_t>(b, 60) != Crc32c(0, b.data(), 60)) Fail(name, "header CRC mismatch");
@@ -186,6 +233,10 @@ Model DecodeModel(std::span<const std::uint8_t> b, const std::string& name,
     Fail(name, "inconsistent sizes: uncompressed body of " + std::to_string(body_len) + " bytes but raw_body_len " + std::to_string(raw_len));
   }
 
+  if (version == 3) {
+    DecodeBodyV3(body, cell_count, pose_count, name, model);
+    return model;
+  }
   const std::uint64_t min_record = version == 1 ? model_record::kMinBytesV1 : model_record::kMinBytesV2;
   if (cell_count > body.size() / min_record)
     Fail(name, "inconsistent sizes: " + std::to_string(cell_count) + " cells cannot fit in " + std::to_string(body.size()) + " body bytes");

@@ -3,7 +3,7 @@
 // need. Layout (all integers little-endian; docs/model-format.md is the same text, longer):
 //
 //   header, 64 bytes
-//     0  magic "ETEXMDL1" (8 bytes)      8  u16 version (2; 1 is still read)   10 u16 flags (bit 0: body zstd)
+//     0  magic "ETEXMDL1" (8 bytes)      8  u16 version (3; 1 and 2 are still read)   10 u16 flags (bit 0: body zstd)
 //     12 u32 header_len (64)             16 u8 storage (0 f32, 1 q16, 2 q8)   17 u8[3] reserved 0
 //     20 u32 cell_count                  24 u32 pose_count (poses of the capture, not per cell)
 //     28 u32 meta_len                    32 u64 body_len (bytes stored after the meta)
@@ -17,6 +17,11 @@
 //     extra; then the arrays mean (mean_count x 1), V (D x k), G (M x k), each: u8 bits (0 =
 //     float32, 8, 16), and for 8/16 per column (f32 offset, f32 step, u8 mode 0 plain / 1 delta
 //     along the rows) then the codes column-major as byte planes; value = offset + step * code.
+//   v3 body: 5 varint section lengths, then the sections: records (varint flags [id delta, D
+//     follows, extra_count follows, scalar mean], [zigzag cell_id - prev - 1], M, [D], k,
+//     [extra_count], poses, extra, u8 width of mean, V, G), column headers (u16 step code e:
+//     step = 2^((e - 2048) / 16); varint zigzag(offset) << 2 | mode; value = (offset + code) *
+//     step), then the mean, V and G codes (byte planes, or float32 for width 0).
 //   v1 record (read only): u32 cell_id, M, D, k, mean_count, extra_count, u32 poses[M],
 //     i32 extra[], f32 mean[], V then G as float32 or k (f32 offset, f32 step) + u16/u8 codes.
 // A reader checks every count against the bytes that are left before it allocates anything.
@@ -33,7 +38,7 @@
 namespace er {
 
 constexpr char kModelMagic[8] = {'E', 'T', 'E', 'X', 'M', 'D', 'L', '1'};
-constexpr std::uint16_t kModelVersion = 2;  // written; versions 1 and 2 are read
+constexpr std::uint16_t kModelVersion = 3;  // written by default; versions 1, 2 and 3 are read
 constexpr std::size_t kModelHeaderSize = 64;
 constexpr std::uint16_t kModelFlagZstd = 1;
 
@@ -70,9 +75,11 @@ struct Model {
 struct ModelWriteOptions {
   // Storage of V and G, and whether the body goes through zstd.
   ModelEncoding encoding;
-  // zstd level (1..22). bench_eigen's sweep on 300 synthetic cells: level 9 is within 0.3 % of
-  // level 19's size (q8: +0.02 %) at a tenth of the time; higher levels buy nothing more.
-  int zstd_level = 9;
+  // zstd level (1..22). On the default capture's model (v3 q8 body, 19.6 MB raw) level 19 gives
+  // 8.04 MB against level 9's 8.68 (-7.4 %), but etex compress's write takes 20-30 s against
+  // 1.8 s; 22 and --long buy < 0.1 %. (On bench_eigen's synthetic cells the levels differ by
+  // 0.3 % only.) 9 is the fast choice.
+  int zstd_level = 19;
   // Code width of the mean, V and G in bits: -1 = the storage's (f32: float32, q16: 16, q8: 8),
   // else 0 (float32), 8 or 16; a file may mix them (each array records its own width).
   int mean_bits = -1;
@@ -83,6 +90,8 @@ struct ModelWriteOptions {
   // budget's and its code width's (range / levels), so low-variance dimensions get fewer
   // distinct codes and zstd fewer bits. 0 = the code width alone. Readers need no change.
   double quant_error = 0.0;
+  // Body layout to write: 3 (default, smallest) or 2 (for readers built before version 3).
+  int version = kModelVersion;
 
   Status Check() const;
 };

@@ -16,8 +16,6 @@ namespace {
 enum PoseCode : std::uint8_t { kPoseRuns = 0, kPoseBitmask = 1, kPoseList = 2 };
 enum ColumnMode : std::uint8_t { kPlain = 0, kDelta = 1 };
 
-std::uint32_t ZigZag(std::int32_t v) { return (static_cast<std::uint32_t>(v) << 1) ^ static_cast<std::uint32_t>(v >> 31); }
-std::int32_t UnZigZag(std::uint32_t v) { return static_cast<std::int32_t>(v >> 1) ^ -static_cast<std::int32_t>(v & 1); }
 
 // Signed difference of two codes wrapped to `bits`, zigzagged: again a `bits`-bit code.
 std::uint32_t WrapDelta(std::uint32_t c, std::uint32_t prev, int bits) {
@@ -25,80 +23,6 @@ std::uint32_t WrapDelta(std::uint32_t c, std::uint32_t prev, int bits) {
   std::int32_t d = static_cast<std::int32_t>((c - prev) & mask);
   if (d >= (1 << (bits - 1))) d -= 1 << bits;
   return ZigZag(d);
-}
-
-void PutPoses(ByteWriter& w, const std::vector<std::uint32_t>& poses, std::uint32_t pose_count) {
-  std::vector<std::uint8_t> best, alt;
-  {
-    ByteWriter lw(best);
-    lw.Put<std::uint8_t>(kPoseList);
-    for (auto p : poses) lw.PutVarint(p);
-  }
-  if (std::adjacent_find(poses.begin(), poses.end(), std::greater_equal<>()) == poses.end()) {
-    ByteWriter rw(alt);
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;  // start, length
-    for (auto p : poses)
-      if (!runs.empty() && runs.back().first + runs.back().second == p) ++runs.back().second;
-      else runs.push_back({p, 1});
-    rw.Put<std::uint8_t>(kPoseRuns);
-    rw.PutVarint(runs.size());
-    std::uint32_t end = 0;
-    for (auto [start, len] : runs) {
-      rw.PutVarint(start - end);
-      rw.PutVarint(len - 1);
-      end = start + len;
-    }
-    if (alt.size() < best.size()) best.swap(alt);
-    alt.assign(1 + (pose_count + 7) / 8, 0);
-    alt[0] = kPoseBitmask;
-    for (auto p : poses) alt[1 + p / 8] |= static_cast<std::uint8_t>(1u << (p % 8));
-    if (alt.size() < best.size()) best.swap(alt);
-  }
-  w.PutArray<std::uint8_t>(best);
-}
-
-std::vector<std::uint32_t> GetPoses(ByteReader& r, std::uint64_t M, std::uint32_t pose_count, const std::string& id) {
-  const auto code = r.Get<std::uint8_t>("pose code");
-  std::vector<std::uint32_t> poses;
-  auto fail = [&](const std::string& what) -> void { throw Error(id + what, Code::kDataLoss); };
-  if (code != kPoseList && M > pose_count)
-    fail("inconsistent sizes: M = " + std::to_string(M) + " distinct poses > pose_count " + std::to_string(pose_count));
-  if (code == kPoseRuns) {
-    const std::uint64_t nruns = r.GetVarint("pose runs", M);
-    poses.reserve(M);
-    std::uint64_t end = 0;
-    for (std::uint64_t i = 0; i < nruns; ++i) {
-      const std::uint64_t start = end + r.GetVarint("pose run gap");
-      const std::uint64_t len = r.GetVarint("pose run length") + 1;
-      if (start + len > pose_count)
-        fail("pose run " + std::to_string(start) + "+" + std::to_string(len) + " beyond pose_count " + std::to_string(pose_count));
-      if (poses.size() + len > M) fail("inconsistent sizes: pose runs hold more than M = " + std::to_string(M) + " poses");
-      for (std::uint64_t p = start; p < start + len; ++p) poses.push_back(static_cast<std::uint32_t>(p));
-      end = start + len;
-    }
-    if (poses.size() != M) fail("inconsistent sizes: pose runs hold " + std::to_string(poses.size()) + " poses, M = " + std::to_string(M));
-  } else if (code == kPoseBitmask) {
-    const std::uint64_t n = (static_cast<std::uint64_t>(pose_count) + 7) / 8;
-    std::vector<std::uint8_t> mask(n);
-    r.GetArray(mask.data(), n, "pose bitmask");
-    poses.reserve(M);
-    for (std::uint64_t p = 0; p < 8 * n; ++p)
-      if (mask[p / 8] >> (p % 8) & 1) {
-        if (p >= pose_count) fail("pose bitmask has pose " + std::to_string(p) + " >= pose_count " + std::to_string(pose_count));
-        poses.push_back(static_cast<std::uint32_t>(p));
-      }
-    if (poses.size() != M) fail("inconsistent sizes: pose bitmask holds " + std::to_string(poses.size()) + " poses, M = " + std::to_string(M));
-  } else if (code == kPoseList) {
-    r.Need(M, 1, "pose list");
-    poses.resize(M);
-    for (auto& p : poses) {
-      p = static_cast<std::uint32_t>(r.GetVarint("pose"));
-      if (p >= pose_count) fail("pose index " + std::to_string(p) + " >= pose_count " + std::to_string(pose_count));
-    }
-  } else {
-    fail("unknown pose code " + std::to_string(code));
-  }
-  return poses;
 }
 
 // An array: u8 bits (0 = float32, 8, 16); float32 column-major, or per column (f32 offset,
@@ -179,6 +103,94 @@ void GetArray(ByteReader& r, float* data, std::uint64_t rows, std::uint64_t cols
 
 }  // namespace
 
+void PutPoses(ByteWriter& w, const std::vector<std::uint32_t>& poses, std::uint32_t pose_count) {
+  std::vector<std::uint8_t> best, alt;
+  {
+    ByteWriter lw(best);
+    lw.Put<std::uint8_t>(kPoseList);
+    for (auto p : poses) lw.PutVarint(p);
+  }
+  if (std::adjacent_find(poses.begin(), poses.end(), std::greater_equal<>()) == poses.end()) {
+    ByteWriter rw(alt);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;  // start, length
+    for (auto p : poses)
+      if (!runs.empty() && runs.back().first + runs.back().second == p) ++runs.back().second;
+      else runs.push_back({p, 1});
+    rw.Put<std::uint8_t>(kPoseRuns);
+    rw.PutVarint(runs.size());
+    std::uint32_t end = 0;
+    for (auto [start, len] : runs) {
+      rw.PutVarint(start - end);
+      rw.PutVarint(len - 1);
+      end = start + len;
+    }
+    if (alt.size() < best.size()) best.swap(alt);
+    alt.assign(1 + (pose_count + 7) / 8, 0);
+    alt[0] = kPoseBitmask;
+    for (auto p : poses) alt[1 + p / 8] |= static_cast<std::uint8_t>(1u << (p % 8));
+    if (alt.size() < best.size()) best.swap(alt);
+  }
+  w.PutArray<std::uint8_t>(best);
+}
+
+std::vector<std::uint32_t> GetPoses(ByteReader& r, std::uint64_t M, std::uint32_t pose_count, const std::string& id) {
+  const auto code = r.Get<std::uint8_t>("pose code");
+  std::vector<std::uint32_t> poses;
+  auto fail = [&](const std::string& what) -> void { throw Error(id + what, Code::kDataLoss); };
+  if (code != kPoseList && M > pose_count)
+    fail("inconsistent sizes: M = " + std::to_string(M) + " distinct poses > pose_count " + std::to_string(pose_count));
+  if (code == kPoseRuns) {
+    const std::uint64_t nruns = r.GetVarint("pose runs", M);
+    poses.reserve(M);
+    std::uint64_t end = 0;
+    for (std::uint64_t i = 0; i < nruns; ++i) {
+      const std::uint64_t start = end + r.GetVarint("pose run gap");
+      const std::uint64_t len = r.GetVarint("pose run length") + 1;
+      if (start + len > pose_count)
+        fail("pose run " + std::to_string(start) + "+" + std::to_string(len) + " beyond pose_count " + std::to_string(pose_count));
+      if (poses.size() + len > M) fail("inconsistent sizes: pose runs hold more than M = " + std::to_string(M) + " poses");
+      for (std::uint64_t p = start; p < start + len; ++p) poses.push_back(static_cast<std::uint32_t>(p));
+      end = start + len;
+    }
+    if (poses.size() != M) fail("inconsistent sizes: pose runs hold " + std::to_string(poses.size()) + " poses, M = " + std::to_string(M));
+  } else if (code == kPoseBitmask) {
+    const std::uint64_t n = (static_cast<std::uint64_t>(pose_count) + 7) / 8;
+    std::vector<std::uint8_t> mask(n);
+    r.GetArray(mask.data(), n, "pose bitmask");
+    poses.reserve(M);
+    for (std::uint64_t p = 0; p < 8 * n; ++p)
+      if (mask[p / 8] >> (p % 8) & 1) {
+        if (p >= pose_count) fail("pose bitmask has pose " + std::to_string(p) + " >= pose_count " + std::to_string(pose_count));
+        poses.push_back(static_cast<std::uint32_t>(p));
+      }
+    if (poses.size() != M) fail("inconsistent sizes: pose bitmask holds " + std::to_string(poses.size()) + " poses, M = " + std::to_string(M));
+  } else if (code == kPoseList) {
+    r.Need(M, 1, "pose list");
+    poses.resize(M);
+    for (auto& p : poses) {
+      p = static_cast<std::uint32_t>(r.GetVarint("pose"));
+      if (p >= pose_count) fail("pose index " + std::to_string(p) + " >= pose_count " + std::to_string(pose_count));
+    }
+  } else {
+    fail("unknown pose code " + std::to_string(code));
+  }
+  return poses;
+}
+
+// The error budget per value, sigma^2 = quant_error^2 / (2k) per column (uniform rounding has
+// variance step^2 / 12): a step s in G's column j moves row m by s * V_j (unit norm), so D
+// values by s^2 / (12 D) each on average; a step s in V's column j moves each value by s * g_mj,
+// on average s^2 * mean(g_j^2) / 12.
+double BudgetStepG(const CellBasis& b, double quant_error) {
+  if (b.k() == 0) return 0.0;
+  return quant_error / std::sqrt(2.0 * b.k()) * std::sqrt(12.0 * b.dims());
+}
+double BudgetStepV(const CellBasis& b, double quant_error, std::size_t j) {
+  if (b.k() == 0) return 0.0;
+  const double ms = b.G.col(static_cast<Eigen::Index>(j)).cast<double>().squaredNorm() / b.rows();
+  return ms > 0 ? quant_error / std::sqrt(2.0 * b.k()) * std::sqrt(12.0 / ms) : 0.0;
+}
+
 ArrayBits DefaultBits(ModelStorage s) {
   switch (s) {
     case ModelStorage::kF32: return {0, 0, 0};
@@ -197,19 +209,10 @@ void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, cons
   PutPoses(w, c.poses, pose_count);
   for (auto e : c.extra) w.PutVarint(ZigZag(e));
   PutArray(w, b.mean.data(), b.mean.size(), 1, bits.mean);
-  // The error budget per value, sigma^2 = quant_error^2 / (2k) per column (uniform rounding
-  // has variance step^2 / 12): a step s in G's column j moves row m by s * V_j (unit norm), so
-  // D values by s^2 / (12 D) each on average; a step s in V's column j moves each value by
-  // s * g_mj, on average s^2 * mean(g_j^2) / 12.
-  const double k = b.k(), D = b.dims(), M = b.rows();
-  const double sigma = k > 0 ? quant_error / std::sqrt(2.0 * k) : 0.0;
   std::function<double(std::size_t)> v_step, g_step;
-  if (sigma > 0) {
-    g_step = [&](std::size_t) { return sigma * std::sqrt(12.0 * D); };
-    v_step = [&](std::size_t j) {
-      const double ms = b.G.col(static_cast<Eigen::Index>(j)).cast<double>().squaredNorm() / M;
-      return ms > 0 ? sigma * std::sqrt(12.0 / ms) : 0.0;
-    };
+  if (quant_error > 0 && b.k() > 0) {
+    g_step = [&](std::size_t) { return BudgetStepG(b, quant_error); };
+    v_step = [&](std::size_t j) { return BudgetStepV(b, quant_error, j); };
   }
   PutArray(w, b.V.data(), static_cast<std::size_t>(b.V.rows()), static_cast<std::size_t>(b.V.cols()), bits.V,
            v_step);

@@ -34,11 +34,17 @@ int RunCompress(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--quant", quant, "storage of V and G: f32 | f32z | q16 | q8")->capture_default_str();
   // On the default simulated capture (GT mesh and poses, q8): 0.3 takes the model from 17.2 to
-  // 11.5 MB for +0.03 error per pixel; 0.6 gives 9.8 MB at +0.15 (docs/cells.md, "Model size").
+  // 11.5 MB (format v2; 8.0 MB in v3) for +0.03 error per pixel; 0.6 gives 9.8 MB (v2) at +0.15
+  // (docs/cells.md, "Model size").
   o.write.quant_error = 0.3;
   app.add_option("--quant-error", o.write.quant_error,
                  "q8/q16: RMS error per value (0..255) quantising V and G may add; coarser steps for "
                  "low-variance dimensions (0: steps from the code width alone)")
+      ->capture_default_str();
+  app.add_option("--zstd-level", o.write.zstd_level,
+                 "zstd level of the model body, 1..22 (19: about 7 % smaller than 9, but a 20-30 s write "
+                 "on the default capture against 2 s)")
+      ->check(CLI::Range(1, 22))
       ->capture_default_str();
   app.add_option("--export-cells", o.export_cells,
                  "also write every cell matrix (first light) to this folder as .npy + index.json, the input "

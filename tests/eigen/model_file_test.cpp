@@ -40,10 +40,11 @@ Model SampleModel() {
   return m;
 }
 
-std::vector<std::uint8_t> Encode(const Model& m, const std::string& quant) {
+std::vector<std::uint8_t> Encode(const Model& m, const std::string& quant, int version = kModelVersion) {
   ModelWriteOptions o;
   o.encoding = ParseModelEncoding(quant);
   o.zstd_level = 3;  // fast in tests; the level does not change what is decoded
+  o.version = version;
   return EncodeModel(m, o);
 }
 
@@ -82,39 +83,59 @@ void ExpectSameShape(const Model& a, const Model& b, bool exact_mean = true) {
 
 TEST(ModelFile, Float32RoundTripIsExact) {
   const Model m = SampleModel();
-  for (const char* quant : {"f32", "f32z"}) {
-    const Model r = Decode(Encode(m, quant));
-    ExpectSameShape(m, r);
-    EXPECT_EQ(ModelEncodingName(r.encoding), quant);
-    for (std::size_t i = 0; i < m.cells.size(); ++i) {
-      EXPECT_TRUE(m.cells[i].basis.V == r.cells[i].basis.V) << quant;
-      EXPECT_TRUE(m.cells[i].basis.G == r.cells[i].basis.G) << quant;
+  for (int version : {2, 3})
+    for (const char* quant : {"f32", "f32z"}) {
+      const std::vector<std::uint8_t> b = Encode(m, quant, version);
+      EXPECT_EQ(b[8], version);
+      const Model r = Decode(b);
+      ExpectSameShape(m, r);
+      EXPECT_EQ(ModelEncodingName(r.encoding), quant);
+      for (std::size_t i = 0; i < m.cells.size(); ++i) {
+        EXPECT_TRUE(m.cells[i].basis.V == r.cells[i].basis.V) << quant << " v" << version;
+        EXPECT_TRUE(m.cells[i].basis.G == r.cells[i].basis.G) << quant << " v" << version;
+      }
     }
-  }
 }
 
-// Per-column bound of the quantised modes, derived from how they are coded:
-//   step s = fl((hi - lo) / L), L = 2^bits - 1, so s <= (hi - lo) / L * (1 + u), u = 2^-24;
-//   code c = round((x - lo) / s) in double: |x - (lo + s c)| <= s / 2, or <= (hi - lo) u when
-//   clamped to L (lo + L s >= hi - (hi - lo) u);
-//   decoding lo + s c in double is exact to 2^-53 and rounds once to float: <= u (|lo| + |hi|).
-double ColumnBound(float lo, float hi, int bits) {
-  const double u = std::ldexp(1.0, -24), L = std::ldexp(1.0, bits) - 1;
-  const double range = static_cast<double>(hi) - lo;
-  return range / L * (1 + u) / 2 + range * u + u * (std::abs(lo) + std::abs(hi));
+// The step of a quantised column, from docs/model-format.md (not from the writer's code):
+//   v2: (hi - lo) / L, L = 2^bits - 1, rounded to float;
+//   v3: the smallest 2^((e - 2048) / 16) >= (hi - lo) / (L - 1); a constant column is exact.
+double ColumnStep(float lo, float hi, int bits, int version) {
+  const double L = std::ldexp(1.0, bits) - 1, range = static_cast<double>(hi) - lo;
+  if (version == 2) return static_cast<float>(range / L);
+  if (range == 0) return 0;
+  int e = static_cast<int>(std::floor(16 * std::log2(range / (L - 1)))) - 2;
+  while (std::exp2((e - 2048) / 16.0) < range / (L - 1) * (1 - 1e-12)) ++e;
+  return std::exp2((e - 2048) / 16.0);
+}
+
+// Per-column bound of the quantised modes, derived from how they are coded (u = 2^-24):
+//   v2: code c = round((x - lo) / s) in double: |x - (lo + s c)| <= s / 2, or <= (hi - lo) u
+//   when clamped to L (lo + L s >= hi - (hi - lo) u); s = fl((hi - lo) / L) is within
+//   (1 + u) of the exact quotient;
+//   v3: c = round(x / s) - offset, exact grid steps: |x - (offset + c) s| <= s / 2 (plus the
+//   double division's 2^-52 |x|);
+//   both: decoding in double is exact to 2^-53 and rounds once to float, <= u (|lo| + |hi| + s).
+double ColumnBound(float lo, float hi, int bits, int version) {
+  const double u = std::ldexp(1.0, -24);
+  const double range = static_cast<double>(hi) - lo, s = ColumnStep(lo, hi, bits, version);
+  const double mag = std::abs(lo) + std::abs(hi);
+  if (version == 2) return s * (1 + u) / 2 + range * u + u * (mag + s);
+  return s / 2 + u * (mag + s);
 }
 
 // Checks every value of A against its column's bound and returns per-column bounds (for the
 // synthesis bound) and the largest error seen relative to half a step.
-Eigen::VectorXd CheckQuantised(const Eigen::MatrixXf& A, const Eigen::MatrixXf& Q, int bits, double& worst_rel) {
+Eigen::VectorXd CheckQuantised(const Eigen::MatrixXf& A, const Eigen::MatrixXf& Q, int bits, int version,
+                               double& worst_rel) {
   Eigen::VectorXd bounds(A.cols());
   for (Eigen::Index j = 0; j < A.cols(); ++j) {
     const float lo = A.col(j).minCoeff(), hi = A.col(j).maxCoeff();
-    bounds(j) = ColumnBound(lo, hi, bits);
-    const double half_step = (static_cast<double>(hi) - lo) / (std::ldexp(1.0, bits) - 1) / 2;
+    bounds(j) = ColumnBound(lo, hi, bits, version);
+    const double half_step = ColumnStep(lo, hi, bits, version) / 2;
     for (Eigen::Index i = 0; i < A.rows(); ++i) {
       const double err = std::abs(static_cast<double>(A(i, j)) - Q(i, j));
-      EXPECT_LE(err, bounds(j)) << "bits " << bits << " (" << i << ", " << j << ")";
+      EXPECT_LE(err, bounds(j)) << "v" << version << " bits " << bits << " (" << i << ", " << j << ")";
       if (half_step > 0) worst_rel = std::max(worst_rel, err / half_step);
     }
   }
@@ -123,33 +144,38 @@ Eigen::VectorXd CheckQuantised(const Eigen::MatrixXf& A, const Eigen::MatrixXf& 
 
 TEST(ModelFile, QuantisedRoundTripWithinDerivedBound) {
   const Model m = SampleModel();
-  for (auto [quant, bits] : {std::pair{"q16", 16}, std::pair{"q8", 8}}) {
-    const Model r = Decode(Encode(m, quant));
-    ExpectSameShape(m, r, false);
-    EXPECT_EQ(ModelEncodingName(r.encoding), quant);
-    double worst_rel = 0;
-    for (std::size_t c = 0; c < m.cells.size(); ++c) {
-      const CellBasis& a = m.cells[c].basis;
-      const CellBasis& q = r.cells[c].basis;
-      const Eigen::VectorXd eV = CheckQuantised(a.V, q.V, bits, worst_rel);
-      const Eigen::VectorXd eG = CheckQuantised(a.G, q.G, bits, worst_rel);
-      const Eigen::Map<const Eigen::MatrixXf> am(a.mean.data(), static_cast<Eigen::Index>(a.mean.size()), 1);
-      const Eigen::Map<const Eigen::MatrixXf> qm(q.mean.data(), static_cast<Eigen::Index>(q.mean.size()), 1);
-      const double eM = CheckQuantised(am, qm, bits, worst_rel)(0);
-      // Synthesis: |dR_md| <= sum_j |dG_mj||V_dj| + |G_mj||dV_dj| + |dG_mj||dV_dj|, plus float
-      // rounding of the two products (k terms of size |G||V|).
-      const Eigen::MatrixXd absG = a.G.cast<double>().cwiseAbs(), absV = a.V.cast<double>().cwiseAbs();
-      const Eigen::MatrixXd dG = Eigen::VectorXd::Ones(a.rows()) * eG.transpose();
-      const Eigen::MatrixXd dV = Eigen::VectorXd::Ones(a.dims()) * eV.transpose();
-      const Eigen::MatrixXd bound = dG * absV.transpose() + absG * dV.transpose() + dG * dV.transpose() +
-                                    absG * absV.transpose() * 1e-6 + Eigen::MatrixXd::Constant(a.rows(), a.dims(), 1e-4 + eM);
-      const Eigen::MatrixXd diff = (Synthesize(a) - Synthesize(q)).cast<double>().cwiseAbs();
-      EXPECT_TRUE((diff.array() <= bound.array()).all()) << quant << " cell " << c;
+  for (int version : {2, 3})
+    for (auto [quant, bits] : {std::pair{"q16", 16}, std::pair{"q8", 8}}) {
+      const Model r = Decode(Encode(m, quant, version));
+      ExpectSameShape(m, r, false);
+      EXPECT_EQ(ModelEncodingName(r.encoding), quant);
+      double worst_rel = 0;
+      for (std::size_t c = 0; c < m.cells.size(); ++c) {
+        const CellBasis& a = m.cells[c].basis;
+        const CellBasis& q = r.cells[c].basis;
+        const Eigen::VectorXd eV = CheckQuantised(a.V, q.V, bits, version, worst_rel);
+        const Eigen::VectorXd eG = CheckQuantised(a.G, q.G, bits, version, worst_rel);
+        const Eigen::Map<const Eigen::MatrixXf> am(a.mean.data(), static_cast<Eigen::Index>(a.mean.size()), 1);
+        const Eigen::Map<const Eigen::MatrixXf> qm(q.mean.data(), static_cast<Eigen::Index>(q.mean.size()), 1);
+        const double eM = CheckQuantised(am, qm, bits, version, worst_rel)(0);
+        // A constant column (the scalar mean, the constant cell) is exact in v3.
+        if (version == 3 && a.mean.size() == 1) {
+          EXPECT_EQ(a.mean[0], q.mean[0]);
+        }
+        // Synthesis: |dR_md| <= sum_j |dG_mj||V_dj| + |G_mj||dV_dj| + |dG_mj||dV_dj|, plus float
+        // rounding of the two products (k terms of size |G||V|).
+        const Eigen::MatrixXd absG = a.G.cast<double>().cwiseAbs(), absV = a.V.cast<double>().cwiseAbs();
+        const Eigen::MatrixXd dG = Eigen::VectorXd::Ones(a.rows()) * eG.transpose();
+        const Eigen::MatrixXd dV = Eigen::VectorXd::Ones(a.dims()) * eV.transpose();
+        const Eigen::MatrixXd bound = dG * absV.transpose() + absG * dV.transpose() + dG * dV.transpose() +
+                                      absG * absV.transpose() * 1e-6 + Eigen::MatrixXd::Constant(a.rows(), a.dims(), 1e-4 + eM);
+        const Eigen::MatrixXd diff = (Synthesize(a) - Synthesize(q)).cast<double>().cwiseAbs();
+        EXPECT_TRUE((diff.array() <= bound.array()).all()) << quant << " v" << version << " cell " << c;
+      }
+      // The codes really are quantised (errors reach a good part of half a step) but never past it.
+      EXPECT_GT(worst_rel, 0.5) << quant << " v" << version;
+      EXPECT_LE(worst_rel, 1.0 + 1e-3) << quant << " v" << version;
     }
-    // The codes really are quantised (errors reach a good part of half a step) but never past it.
-    EXPECT_GT(worst_rel, 0.5) << quant;
-    EXPECT_LE(worst_rel, 1.0 + 1e-3) << quant;
-  }
 }
 
 TEST(ModelFile, QuantisedFilesAreSmaller) {
@@ -225,9 +251,14 @@ TEST(ModelFile, BadMagicAndVersion) {
   EXPECT_NE(DecodeError(magic).find("bad magic"), std::string::npos);
   // The version is checked before the header CRC: a future header may not keep the CRC there.
   std::vector<std::uint8_t> version = b;
-  version[8] = 3;
-  EXPECT_NE(DecodeError(version).find("unknown version 3"), std::string::npos);
-  EXPECT_EQ(b[8], 2);  // the writer's version
+  version[8] = 4;
+  EXPECT_NE(DecodeError(version).find("unknown version 4"), std::string::npos);
+  version[8] = 0;
+  EXPECT_NE(DecodeError(version).find("unknown version 0"), std::string::npos);
+  EXPECT_EQ(b[8], 3);  // the writer's default version
+  ModelWriteOptions o;
+  o.version = 4;
+  EXPECT_FALSE(o.Check().ok());
 }
 
 // A file built by hand from the documented layout, so the reader is tested against the text in
@@ -478,6 +509,230 @@ TEST(ModelFile, ZstdFailure) {
   const std::uint32_t hcrc = Crc32c(0, b.data(), 60);
   std::memcpy(b.data() + 60, &hcrc, 4);
   EXPECT_NE(DecodeError(b).find("zstd failure"), std::string::npos) << DecodeError(b);
+}
+
+// A v3 body by hand from docs/model-format.md: the five sections (records, column headers, mean
+// codes, V codes, G codes), each led by its varint length. Two records:
+//   cell 9: flags id delta + D, zigzag(9 - (-1) - 1) = 18, M 3, D 2, k 1, poses 2..4 as one
+//     run; mean float32 (100, 50); V q8 step 0.5 (e 2032), offset -2, delta codes 1, +2 ->
+//     -0.5, 0.5; G q16 step 0.25 (e 2016), offset 0, plain codes 1, 2, 300 -> 0.25, 0.5, 75;
+//   cell 10: flags scalar mean only (id = 9 + 1, D = 2 and no extra as before), M 1, k 0, pose
+//     list {5}; mean q8 step 1 (e 2048), offset 42, code 0 -> 42; V and G q8 with no columns.
+struct V3Parts {
+  V2Record s[5];
+  std::vector<std::uint8_t> Body() const {
+    V2Record b;
+    for (const auto& p : s) b.var(p.b.size());
+    for (const auto& p : s) b.b.insert(b.b.end(), p.b.begin(), p.b.end());
+    return b.b;
+  }
+};
+void U16(V2Record& r, std::uint16_t v) { r.u8(static_cast<std::uint8_t>(v)), r.u8(static_cast<std::uint8_t>(v >> 8)); }
+
+V3Parts GoodV3() {
+  V3Parts p;
+  V2Record& rec = p.s[0];
+  for (std::uint64_t v : {3, 18, 3, 2, 1}) rec.var(v);  // flags, id delta, M, D, k
+  for (std::uint8_t v : {0, 1, 2, 2}) rec.u8(v);       // poses: one run from 2, length 3
+  rec.u8(0), rec.u8(8), rec.u8(16);                    // widths of mean, V, G
+  for (std::uint64_t v : {8, 1, 0}) rec.var(v);        // flags (scalar mean), M, k
+  rec.u8(2), rec.u8(5);                                // poses: list {5}
+  rec.u8(8), rec.u8(8), rec.u8(8);
+  U16(p.s[1], 2032), p.s[1].var(3 << 2 | 1);           // V: zigzag(-2) = 3, delta
+  U16(p.s[1], 2016), p.s[1].var(0);                    // G: offset 0, plain
+  U16(p.s[1], 2048), p.s[1].var(84 << 2);              // cell 10's mean: zigzag(42) = 84
+  p.s[2].f32(100), p.s[2].f32(50), p.s[2].u8(0);
+  p.s[3].u8(2), p.s[3].u8(4);
+  for (std::uint8_t v : {1, 2, 44, 0, 0, 1}) p.s[4].u8(v);
+  return p;
+}
+
+std::string ErrV3(const V3Parts& p, std::uint32_t cells = 2) { return DecodeError(Craft("{}", p.Body(), cells, 6, 2, 3)); }
+
+TEST(ModelFile, HandCraftedVersion3) {
+  const Model m = Decode(Craft("{}", GoodV3().Body(), 2, 6, 2, 3));
+  ASSERT_EQ(m.cells.size(), 2u);
+  const ModelCell& c = m.cells[0];
+  EXPECT_EQ(c.cell_id, 9u);
+  EXPECT_EQ(c.poses, (std::vector<std::uint32_t>{2, 3, 4}));
+  EXPECT_EQ(c.basis.mean, (std::vector<float>{100, 50}));
+  EXPECT_EQ(c.basis.V(0, 0), -0.5f);
+  EXPECT_EQ(c.basis.V(1, 0), 0.5f);
+  EXPECT_EQ(c.basis.G(0, 0), 0.25f);
+  EXPECT_EQ(c.basis.G(1, 0), 0.5f);
+  EXPECT_EQ(c.basis.G(2, 0), 75.0f);
+  const ModelCell& d = m.cells[1];
+  EXPECT_EQ(d.cell_id, 10u);
+  EXPECT_EQ(d.poses, std::vector<std::uint32_t>{5});
+  EXPECT_EQ(d.basis.mean, std::vector<float>{42});
+  EXPECT_EQ(d.basis.V.rows(), 2);
+  EXPECT_EQ(d.basis.k(), 0);
+  EXPECT_TRUE(d.extra.empty());
+}
+
+TEST(ModelFile, Version3CorruptionCases) {
+  ASSERT_EQ(ErrV3(GoodV3()), "");
+  auto expect = [](const V3Parts& p, const std::string& what, std::uint32_t cells = 2) {
+    const std::string e = ErrV3(p, cells);
+    EXPECT_NE(e.find(what), std::string::npos) << "want '" << what << "', got '" << e << "'";
+  };
+  // Truncation at every section: its last byte gone (the lengths still add up).
+  const char* names[5] = {"records", "column headers", "mean codes", "V codes", "G codes"};
+  for (int s = 0; s < 5; ++s) {
+    V3Parts p = GoodV3();
+    p.s[s].b.pop_back();
+    const std::string e = ErrV3(p);
+    EXPECT_NE(e.find(std::string("section ") + names[s]), std::string::npos) << e;
+    EXPECT_TRUE(e.find("truncated body") != std::string::npos || e.find("inconsistent sizes") != std::string::npos) << e;
+    // ... and one byte too many.
+    p = GoodV3();
+    p.s[s].u8(0);
+    expect(p, std::string("bytes after the last cell in section ") + names[s]);
+  }
+  // A record cut inside a section: the first record's G codes only half there.
+  {
+    V3Parts p = GoodV3();
+    p.s[4].b.resize(4);
+    expect(p, "section G codes: truncated body: G needs 3 x 2 bytes");
+  }
+  // Section lengths that do not add up to the body, or a body shorter than its lengths.
+  {
+    std::vector<std::uint8_t> body = GoodV3().Body();
+    body.push_back(0);
+    EXPECT_NE(DecodeError(Craft("{}", body, 2, 6, 2, 3)).find("inconsistent sizes: sections hold"), std::string::npos);
+    body.resize(3);
+    EXPECT_NE(DecodeError(Craft("{}", body, 2, 6, 2, 3)).find("section length: value"), std::string::npos)
+        << DecodeError(Craft("{}", body, 2, 6, 2, 3));
+  }
+  // Step code out of range, unknown column mode, offset varint too long or too large.
+  {
+    V3Parts p = GoodV3();
+    p.s[1].b[0] = 0x00, p.s[1].b[1] = 0x10;  // 4096
+    expect(p, "step code 4096 out of range");
+    p = GoodV3();
+    p.s[1].b[2] = 3 << 2 | 2;
+    expect(p, "unknown column mode 2");
+    p = GoodV3();
+    V2Record bad;
+    U16(bad, 2032);
+    for (int i = 0; i < 11; ++i) bad.u8(0xff);
+    bad.u8(0);
+    p.s[1].b.erase(p.s[1].b.begin(), p.s[1].b.begin() + 3);
+    p.s[1].b.insert(p.s[1].b.begin(), bad.b.begin(), bad.b.end());
+    expect(p, "varint longer than 10 bytes");
+    p = GoodV3();
+    V2Record big;
+    U16(big, 2032);
+    big.var(std::uint64_t{1} << 50);  // offset 2^47 steps: beyond the 2^40 limit
+    p.s[1].b.erase(p.s[1].b.begin(), p.s[1].b.begin() + 3);
+    p.s[1].b.insert(p.s[1].b.begin(), big.b.begin(), big.b.end());
+    expect(p, "exceeds");
+  }
+  // Record header: unknown flags, a bad varint, a cell id out of range, D taken from no record.
+  {
+    V3Parts p = GoodV3();
+    p.s[0].b[0] = 3 | 16;
+    expect(p, "unknown flags 19");
+    p = GoodV3();
+    p.s[0].b.insert(p.s[0].b.begin() + 1, 11, 0xff);
+    expect(p, "varint longer than 10 bytes");
+    p = GoodV3();
+    p.s[0].b[1] = 21;  // zigzag -11: cell id -1 + 1 - 11
+    expect(p, "cell id -11 out of range");
+    p = GoodV3();
+    p.s[0].b[0] = 1;  // no D on the first record: D = 0
+    p.s[0].b.erase(p.s[0].b.begin() + 3);
+    expect(p, "both must be >= 1");
+    p = GoodV3();
+    p.s[0].b[4] = 3;  // k = 3 > M = 3? no: k 3 > D 2
+    expect(p, "inconsistent sizes: k = 3 > D = 2");
+  }
+  // Sizes far beyond the sections, refused before allocating; a cell count the records cannot hold.
+  {
+    V3Parts p = GoodV3();
+    p.s[0] = V2Record{};
+    for (std::uint64_t v : {3ull, 18ull, 4000000000ull, 4000000000ull, 4000000000ull}) p.s[0].var(v);
+    p.s[0].u8(2);
+    for (int i = 0; i < 8; ++i) p.s[0].u8(0);
+    expect(p, "inconsistent sizes: M = 4000000000", 1);
+    expect(GoodV3(), "cells cannot fit", 1000);
+  }
+  // Pose and width errors are those of v2 (shared code) and still reported.
+  {
+    V3Parts p = GoodV3();
+    p.s[0].b[5] = 7;
+    expect(p, "unknown pose code 7");
+    p = GoodV3();
+    p.s[0].b[10] = 12;
+    expect(p, "V: unknown code width 12");
+  }
+}
+
+// The writer's own v3 files: header sharing across records (ids that jump and repeat, as in a
+// multi-light model; D and extra counts that change and return), the f32 fallback for columns off
+// the step grid, and a smaller file than v2 for the same values.
+TEST(ModelFile, Version3WriterRoundTrips) {
+  Model m = PoseModel({Range(0, 30), Range(10, 40), Range(5, 25), Range(0, 30), Range(50, 80)});
+  const std::uint32_t ids[] = {4, 5, 9, 4, 0};
+  for (std::size_t i = 0; i < m.cells.size(); ++i) m.cells[i].cell_id = ids[i];
+  m.cells[1].extra = {-7, 3};
+  m.cells[2].extra = {1 << 30};
+  m.cells[3].basis = CompressCell(MakeSyntheticCell({.poses = 30, .values = 33, .seed = 5}), {}).basis;
+  // Tiny values: a step below the grid's 2^-128, so the writer keeps those arrays as float32.
+  m.cells[4].basis.V *= 1e-36f;
+  m.cells[4].basis.G *= 1e-5f;
+  for (const char* quant : {"f32", "q16", "q8"}) {
+    const Model r = Decode(Encode(m, quant, 3));
+    ASSERT_EQ(r.cells.size(), m.cells.size());
+    for (std::size_t i = 0; i < m.cells.size(); ++i) {
+      EXPECT_EQ(r.cells[i].cell_id, ids[i]) << quant;
+      EXPECT_EQ(r.cells[i].poses, m.cells[i].poses) << quant;
+      EXPECT_EQ(r.cells[i].extra, m.cells[i].extra) << quant;
+      EXPECT_EQ(r.cells[i].basis.V.rows(), m.cells[i].basis.V.rows()) << quant;
+    }
+    EXPECT_TRUE(r.cells[4].basis.V == m.cells[4].basis.V) << quant;
+  }
+  const Model s = SampleModel();
+  for (const char* quant : {"q16", "q8"}) EXPECT_LT(Encode(s, quant, 3).size(), Encode(s, quant, 2).size()) << quant;
+}
+
+// With --quant-error the v3 step is the budget's rounded down to the grid, so the synthesised
+// RMS error stays within the budget as in v2 (same 1.5x allowance as above); v2 files written
+// and read by this build still decode to their values.
+TEST(ModelFile, Version3KeepsTheBudgetAndVersion2StillReads) {
+  const Model m = SampleModel();
+  ModelWriteOptions o;
+  o.encoding = ParseModelEncoding("q8");
+  o.zstd_level = 3;
+  o.quant_error = 1.0;
+  for (int version : {2, 3}) {
+    o.version = version;
+    const Model r = Decode(EncodeModel(m, o));
+    for (std::size_t c = 0; c < m.cells.size(); ++c) {
+      if (m.cells[c].basis.k() == 0) continue;
+      if (version == 3) {
+        // Per column: within half of max(width step, the budget step rounded down to the grid).
+        const CellBasis& a = m.cells[c].basis;
+        const CellBasis& q = r.cells[c].basis;
+        const double sigma = o.quant_error / std::sqrt(2.0 * a.k());
+        auto grid_floor = [](double s) { return std::exp2(std::floor(16 * std::log2(s) + 1e-9) / 16); };
+        for (Eigen::Index j = 0; j < a.k(); ++j)
+          for (bool is_v : {true, false}) {
+            const Eigen::VectorXf x = is_v ? a.V.col(j) : a.G.col(j), y = is_v ? q.V.col(j) : q.G.col(j);
+            const double ms = a.G.col(j).cast<double>().squaredNorm() / a.rows();
+            const double budget = is_v ? sigma * std::sqrt(12.0 / ms) : sigma * std::sqrt(12.0 * a.dims());
+            const double step = std::max(ColumnStep(x.minCoeff(), x.maxCoeff(), 8, 3), grid_floor(budget));
+            EXPECT_LE(step, std::max(ColumnStep(x.minCoeff(), x.maxCoeff(), 8, 3), budget));
+            const double err = (x - y).cwiseAbs().maxCoeff();
+            EXPECT_LE(err, step / 2 * (1 + 1e-6) + 1e-6 * x.cwiseAbs().maxCoeff()) << (is_v ? "V" : "G") << j << " cell " << c;
+          }
+      }
+      const Eigen::MatrixXf R = Synthesize(m.cells[c].basis);
+      const double rms = std::sqrt((Synthesize(r.cells[c].basis) - R).squaredNorm() / R.size());
+      EXPECT_LT(rms, 1.5) << "v" << version << " cell " << c;
+      EXPECT_GT(rms, 0.1) << "v" << version << " cell " << c;  // the budget is really used
+    }
+  }
 }
 
 }  // namespace
