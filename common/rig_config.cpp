@@ -176,6 +176,13 @@ void CrossCheck(const RigConfig& c, Problems& p) {
     if (!ids.insert(c.lights[i].id).second)
       p.Add(where + ".id", "light id " + std::to_string(c.lights[i].id) + " appears twice");
   }
+  std::set<int> calibrated;
+  for (std::size_t i = 0; i < c.calibration.lights.size(); ++i) {
+    const std::string where = "$.calibration.lights[" + std::to_string(i) + "].id";
+    const int id = c.calibration.lights[i].id;
+    if (!ids.count(id)) p.Add(where, "light id " + std::to_string(id) + " is not in $.lights");
+    if (!calibrated.insert(id).second) p.Add(where, "light id " + std::to_string(id) + " appears twice");
+  }
   need("$.button.line", c.button.line, "input");
   need("$.status_led_line", c.status_led_line, "output");
   for (const auto& [name, prof] : c.profiles) {
@@ -203,6 +210,8 @@ nlohmann::json CalibrationConfig::ToJson() const {
                       {"scanner", {{"intrinsics", IntrinsicsToJson(scanner)},
                                    {"scanner_from_table", PoseToJson(scanner_from_table)}}}};
   if (!laser_plane_cam.empty()) j["laser"] = {{"plane_cam", laser_plane_cam}};
+  for (const Light& l : lights)
+    j["lights"].push_back({{"id", l.id}, {"position_table", {l.position_table.x(), l.position_table.y(), l.position_table.z()}}});
   return j;
 }
 
@@ -245,6 +254,15 @@ Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string
       plane = lr.Numbers("plane_cam", plane, 4, true);
       if (plane.size() == 4 && plane[0] * plane[0] + plane[1] * plane[1] + plane[2] * plane[2] < 1e-12)
         lr.Fail("plane_cam", "the plane normal [nx, ny, nz] must not be zero");
+    });
+    r.ObjectArray("lights", [&](JsonReader& lr, std::size_t) {
+      CalibrationConfig::Light l;
+      l.id = static_cast<int>(lr.Integer("id", l.id, 0, 63, true));
+      const std::vector<double> pos = lr.Numbers("position_table", {}, 3, true);
+      if (pos.size() == 3) l.position_table = Vec3(pos[0], pos[1], pos[2]);
+      // A light farther than this is no point light of a turntable rig: a unit slip (mm?).
+      if (l.position_table.norm() > 100) lr.Fail("position_table", "is more than 100 m from the table (metres expected)");
+      c.calibration.lights.push_back(l);
     });
   }, true);
   root.ObjectMap("profiles", [&](const std::string& name, JsonReader& r) {

@@ -106,6 +106,13 @@ struct CalibrationConfig {
   // The line laser's light plane in the camera frame, [nx, ny, nz, d] with n.X + d = 0 (metres);
   // empty when the rig has no line-laser scanner.
   std::vector<double> laser_plane_cam;
+  // Where the rig's lights are (a point light each), as measured on the rig: what the colour
+  // alignment uses to model shading and cast shadows. Empty: no light is known.
+  struct Light {
+    int id = 0;                     // a light id of $.lights
+    Vec3 position_table = Vec3::Zero();  // metres, table frame
+  };
+  std::vector<Light> lights;
   nlohmann::json ToJson() const;
 };
 

@@ -23,7 +23,8 @@ bool ParseAlignEstimator(const std::string& s, AlignEstimator& out) {
 
 Status AlignOptions::Check() const {
   auto bad = [](const std::string& what) { return Status(Code::kInvalidArgument, "align options: " + what); };
-  if (!use_reflectance && !use_normal) return bad("use at least one model property (reflectance, normal)");
+  if (!use_reflectance && !use_normal && !light_shading)
+    return bad("use at least one model property (reflectance, normal, light shading)");
   if (estimator == AlignEstimator::kHistogram && !use_reflectance)
     return bad("the histogram estimator needs the reflectance as its model property");
   if (samples_a < 8 || samples_b < 8 || samples_a > 20000 || samples_b > 20000)
@@ -67,6 +68,10 @@ Status AlignOptions::Check() const {
     return bad("coarse_starts >= 1, coarse_evals >= 10, coarse_points >= 1000, coarse_rig_frames >= 1");
   if (coarse_then_level < 0 || coarse_then_level >= static_cast<int>(smoothing_px.size()))
     return bad("coarse_then_level must name a smoothing level");
+  if (!(kernel_shading > 0)) return bad("kernel_shading must be positive");
+  if (!(shading_ambient >= 0) || shading_ambient > 1) return bad("shading_ambient must be in 0..1");
+  if (!(shading_specular >= 0) || shading_specular > 10) return bad("shading_specular must be in 0..10");
+  if (!(shading_shininess >= 1) || shading_shininess > 10000) return bad("shading_shininess must be in 1..10000");
   if (threads < 1 || threads > 64) return bad("threads must be in 1..64");
   return Status::Ok();
 }

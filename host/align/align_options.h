@@ -72,7 +72,9 @@ struct AlignOptions {
   bool rig_axis = false;
   bool rig_angles = true;
   int rig_samples = 100;              // N_A = N_B per frame per iteration
-  std::vector<int> rig_iterations{60, 60, 60, 100, 60};
+  // The finest level runs longer: its average is what the per-frame angles keep, and 60 steps left
+  // one frame of 120 at 0.73 px (measured on the default capture; 150: worst 0.29 px).
+  std::vector<int> rig_iterations{60, 60, 60, 100, 150};
   double rig_step_px = 0.35;          // as step_px, for the rig's parameters
 
   // Visibility and refusals.
@@ -83,6 +85,17 @@ struct AlignOptions {
   // mesh and the image's anti-aliasing disagree most, and keeping them biases the MI optimum
   // (measured: the mean gradient at the true pose falls 3-4x at 0.3).
   double min_facing = 0.3;
+  // A light the capture's calibration records (calibration.json $.lights[], the frame's tagged
+  // light id), placed in the world at the frame's table angle; without one these do nothing.
+  // The one-sided light's cast shadows and shading are what biased the MI optimum (measured on
+  // the default capture, rig mode started at the truth: median 0.22 px without, 0.10-0.11 with
+  // both; the shadow test alone 0.20-0.24).
+  bool light_shadows = true;          // leave out sample points in the light's cast shadow
+  bool light_shading = true;          // model property: the predicted shading (light_model.h)
+  double kernel_shading = 0.25;       // its kernel width, fraction of its spread
+  double shading_ambient = 0.06;      // predicted shading: ambient fraction of the albedo
+  double shading_specular = 0.0;      // ... Blinn-Phong highlight weight (0: Lambertian)
+  double shading_shininess = 60.0;    // ... and exponent
   // Evaluation of MI before/after (fixed sample, finest smoothing).
   int report_samples = 800;
 

@@ -1,6 +1,8 @@
 #include "host/align/align_stage.h"
 
+#include <algorithm>
 #include <atomic>
+#include <map>
 #include <cmath>
 #include <exception>
 #include <mutex>
@@ -9,6 +11,7 @@
 #include "common/image_io.h"
 #include "common/log.h"
 #include "host/align/frame_sample.h"
+#include "host/align/light_model.h"
 
 namespace er {
 
@@ -65,9 +68,11 @@ std::vector<AlignInput> LoadAlignInputs(const Dataset& ds, const AlignOptions& o
   Intrinsics k;
   Pose3 cam_from_table;
   ReadCameraCalibration(ds.calibration, k, cam_from_table);
+  const std::map<int, Vec3> lights = ReadLightCalibration(ds.calibration);
   std::vector<AlignInput> out;
   for (const FrameTag* t : ds.Frames(Pass::kColour)) {
     AlignInput in;
+    if (auto it = lights.find(t->light_id); it != lights.end()) in.light_table = it->second;
     in.frame.seq = t->seq;
     in.frame.file = FrameFileName(*t);
     in.frame.light_id = t->light_id;
@@ -114,8 +119,11 @@ std::vector<AlignResult> AlignEachFrame(const AlignModel& model, const std::vect
   auto worker = [&] {
     for (std::size_t i; (i = next++) < in.size();) {
       try {
+        // The light stands in the table frame: in the world at the frame's tagged angle.
+        Vec3 light = Vec3::Zero();
+        if (in[i].light_table) light = LightInWorld(*in[i].light_table, TableFromWorld(in[i].frame.table_angle_deg));
         out[i] = AlignFrame(model.pool(), *in[i].image, in[i].frame.intrinsics, in[i].frame.cam_from_world, o,
-                            o.seed * 1000003ull + in[i].frame.seq);
+                            o.seed * 1000003ull + in[i].frame.seq, in[i].light_table ? &light : nullptr);
         Log("align")->debug("seq {}: MI {:.4f} -> {:.4f}, {} iterations, {:.2f} s", in[i].frame.seq,
                             out[i].mi_before, out[i].mi_after, out[i].iterations, out[i].seconds);
       } catch (...) {
@@ -140,7 +148,7 @@ RigResult AlignWholeRig(const AlignModel& model, const std::vector<AlignInput>& 
   RigState st;
   st.cam_from_table = cam_from_table;
   for (const AlignInput& i : in) {
-    frames.push_back({i.image.get(), i.frame.intrinsics});
+    frames.push_back({i.image.get(), i.frame.intrinsics, i.light_table});
     st.angle_deg.push_back(i.frame.table_angle_deg);
   }
   return AlignRig(model.pool(), frames, st, o, o.seed);
@@ -156,6 +164,10 @@ PosesFile AlignDataset(const Dataset& ds, const AlignModel& model, const AlignOp
                               {"properties", {{"reflectance", o.use_reflectance}, {"normal", o.use_normal},
                                               {"image", o.use_colour ? "rgb" : "intensity"}}},
                               {"seed", o.seed}};
+  // What was made of the calibrated light (only when every frame's light is recorded).
+  const bool light = o.estimator == AlignEstimator::kParzen &&
+                     std::all_of(in.begin(), in.end(), [](const AlignInput& i) { return i.light_table.has_value(); });
+  alignment["light"] = {{"known", light}, {"shadows", light && o.light_shadows}, {"shading", light && o.light_shading}};
   std::vector<AlignResult> results;
   if (o.mode == AlignMode::kRig) {
     Intrinsics k;

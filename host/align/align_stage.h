@@ -4,6 +4,7 @@
 // Validation happens here, once: the mesh, the calibration, every frame's image and pose.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,8 @@ void ReadCameraCalibration(const nlohmann::json& calibration, Intrinsics& k, Pos
 struct AlignInput {
   FramePose frame;                 // seq, file, light, tagged angle, initial cam_from_world, intrinsics
   std::shared_ptr<AlignImage> image;
+  // The frame's light (table frame) when calibration.json $.lights[] records its light id.
+  std::optional<Vec3> light_table;
 };
 
 // Loads the colour frames of the capture with their initial poses (calibration * tagged angle).

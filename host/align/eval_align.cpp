@@ -165,7 +165,9 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o) {
                         {"truth", truth_path},
                         {"rig_calibration", rig_calibration},
                         {"properties", {{"reflectance", o.align.use_reflectance}, {"normal", o.align.use_normal},
-                                        {"colour", o.align.use_colour}}},
+                                        {"colour", o.align.use_colour},
+                                        {"light_shadows", o.align.light_shadows},
+                                        {"light_shading", o.align.light_shading}}},
                         {"views", nlohmann::json::array()},
                         {"results", nlohmann::json::array()}};
   for (const AlignInput& in : inputs) out["views"].push_back(in.frame.seq);

@@ -26,21 +26,23 @@ int CountVisible(const SurfacePool& pool, const Pose3& cam_from_world, const Int
 }
 
 ParzenKernel ReportKernel(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
-                          const Pose3& cam_from_world, const AlignOptions& o, std::uint64_t seed) {
+                          const Pose3& cam_from_world, const AlignOptions& o, std::uint64_t seed,
+                          const Vec3* light) {
   image.SetSmoothing(o.smoothing_px.back());
   std::mt19937_64 rng(seed ^ 0x5eed5eedull);
-  return MakeKernel(pool, o, ImageSpread({&pool, &image, k}, cam_from_world, o, o.report_samples, rng));
+  return ViewKernel({&pool, &image, k, light}, cam_from_world, o, o.report_samples, rng);
 }
 
 double ReportMutualInformation(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
                                const Pose3& cam_from_world, const AlignOptions& o, std::uint64_t seed,
-                               const ParzenKernel& kernel) {
+                               const ParzenKernel& kernel, const Vec3* light) {
   image.SetSmoothing(o.smoothing_px.back());
   std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ull);
-  const FrameView view{&pool, &image, k};
+  const FrameView view{&pool, &image, k, light};
   std::vector<int> ia, ib;
-  pool.DrawVisible(cam_from_world, k, o.border_px, o.report_samples, rng, ia, 20 * o.report_samples);
-  pool.DrawVisible(cam_from_world, k, o.border_px, o.report_samples, rng, ib, 20 * o.report_samples);
+  const Vec3* shadow = ShadowLight(view, o);
+  pool.DrawVisible(cam_from_world, k, o.border_px, o.report_samples, rng, ia, 20 * o.report_samples, shadow);
+  pool.DrawVisible(cam_from_world, k, o.border_px, o.report_samples, rng, ib, 20 * o.report_samples, shadow);
   MiSample a, b;
   BuildSample(view, ia, cam_from_world, o, 0, nullptr, a);
   BuildSample(view, ib, cam_from_world, o, 0, nullptr, b);
@@ -53,9 +55,11 @@ double ReportMutualInformation(const SurfacePool& pool, AlignImage& image, const
 }
 
 AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
-                             const Pose3& initial, const AlignOptions& o, std::uint64_t seed) {
+                             const Pose3& initial, const AlignOptions& o, std::uint64_t seed,
+                             const Vec3* light_world) {
   std::mt19937_64 rng(seed);
-  const FrameView view{&pool, &image, k};
+  const FrameView view{&pool, &image, k, light_world};
+  const Vec3* shadow = ShadowLight(view, o);
   AlignResult res;
   Pose3 pose = initial;
   std::vector<int> ia, ib;
@@ -68,7 +72,7 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
     const double sigma = o.smoothing_px[l];
     const double scale = std::max(sigma, 1.0);
     image.SetSmoothing(sigma, sigma <= o.sharp_silhouette_px);
-    const ParzenKernel kernel = MakeKernel(pool, o, ImageSpread(view, pose, o, 400, rng));
+    const ParzenKernel kernel = ViewKernel(view, pose, o, 400, rng);
     const Pose3 level_ref = pose;
     const Vec3 ref_centre = pose * pool.centre();
     const PixelScales ps = ScalesFor(ref_centre.z(), pool.radius(), k);
@@ -86,8 +90,8 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
       ia.clear();
       ib.clear();
       // Both samples are redrawn from what is visible at the current pose, every step.
-      pool.DrawVisible(pose, k, o.border_px, o.samples_a, rng, ia, 20 * o.samples_a);
-      pool.DrawVisible(pose, k, o.border_px, o.samples_b, rng, ib, 20 * o.samples_b);
+      pool.DrawVisible(pose, k, o.border_px, o.samples_a, rng, ia, 20 * o.samples_a, shadow);
+      pool.DrawVisible(pose, k, o.border_px, o.samples_b, rng, ib, 20 * o.samples_b, shadow);
       if (static_cast<int>(std::min(ia.size(), ib.size())) < 8) break;  // lost the model
       BuildSample(view, ia, pose, o, 6, &jac, sa);
       BuildSample(view, ib, pose, o, 6, &jac, sb);
@@ -182,11 +186,17 @@ AlignResult AlignFrameHistogram(const SurfacePool& pool, AlignImage& image, cons
 }
 
 AlignResult AlignFrame(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
-                       const Pose3& initial, const AlignOptions& o, std::uint64_t seed) {
+                       const Pose3& initial, const AlignOptions& o_in, std::uint64_t seed,
+                       const Vec3* light_world) {
   if (!PoseFinite(initial)) throw Error("the initial pose is not finite", Code::kInvalidArgument);
+  const AlignOptions o = WithLight(o_in, light_world && o_in.estimator == AlignEstimator::kParzen);
+  if (ModelDims(o, light_world != nullptr) == 0)
+    throw Error("no model property left: the light's shading needs a light the calibration records "
+                "(calibration.json $.lights) for the frame's light id", Code::kInvalidArgument);
+  const Vec3* light = o.light_shadows || o.light_shading ? light_world : nullptr;
   const auto t0 = std::chrono::steady_clock::now();
-  const ParzenKernel report = ReportKernel(pool, image, k, initial, o, seed);
-  const double before = ReportMutualInformation(pool, image, k, initial, o, seed, report);
+  const ParzenKernel report = ReportKernel(pool, image, k, initial, o, seed, light);
+  const double before = ReportMutualInformation(pool, image, k, initial, o, seed, report, light);
   Pose3 start = initial;
   AlignOptions local = o;
   if (o.coarse_search) {
@@ -200,10 +210,10 @@ AlignResult AlignFrame(const SurfacePool& pool, AlignImage& image, const Intrins
     local.smoothing_px.erase(local.smoothing_px.begin(), local.smoothing_px.begin() + o.coarse_then_level);
     local.iterations.erase(local.iterations.begin(), local.iterations.begin() + o.coarse_then_level);
   }
-  AlignResult r = o.estimator == AlignEstimator::kParzen ? AlignFrameParzen(pool, image, k, start, local, seed)
+  AlignResult r = o.estimator == AlignEstimator::kParzen ? AlignFrameParzen(pool, image, k, start, local, seed, light)
                                                          : AlignFrameHistogram(pool, image, k, start, local, seed);
   r.mi_before = before;
-  r.mi_after = ReportMutualInformation(pool, image, k, r.cam_from_world, o, seed, report);
+  r.mi_after = ReportMutualInformation(pool, image, k, r.cam_from_world, o, seed, report, light);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

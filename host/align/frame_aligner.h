@@ -26,21 +26,26 @@ int CountVisible(const SurfacePool& pool, const Pose3& cam_from_world, const Int
 
 // The mutual information reported before and after: the estimator of `o` on a fixed sample
 // (seeded) at the finest smoothing. Leaves the image at that smoothing.
+// `light`: the frame's light in the world frame when known (see FrameView::light).
 double ReportMutualInformation(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
                                const Pose3& cam_from_world, const AlignOptions& o, std::uint64_t seed,
-                               const ParzenKernel& kernel);
+                               const ParzenKernel& kernel, const Vec3* light = nullptr);
 // The kernel used for reporting: widths from the spread at this pose, finest smoothing.
 ParzenKernel ReportKernel(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
-                          const Pose3& cam_from_world, const AlignOptions& o, std::uint64_t seed);
+                          const Pose3& cam_from_world, const AlignOptions& o, std::uint64_t seed,
+                          const Vec3* light = nullptr);
 
 // Runs the chosen estimator's search from `initial`. Throws er::Error when the pose stops being
-// finite.
+// finite. `light_world`: the frame's light when the calibration records it (the options' light
+// uses apply only then; the histogram estimator ignores it).
 AlignResult AlignFrame(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
-                       const Pose3& initial, const AlignOptions& o, std::uint64_t seed);
+                       const Pose3& initial, const AlignOptions& o, std::uint64_t seed,
+                       const Vec3* light_world = nullptr);
 
 // The two searches (AlignFrame picks one); the MI fields are left to the caller.
 AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
-                             const Pose3& initial, const AlignOptions& o, std::uint64_t seed);
+                             const Pose3& initial, const AlignOptions& o, std::uint64_t seed,
+                             const Vec3* light_world = nullptr);
 AlignResult AlignFrameHistogram(const SurfacePool& pool, AlignImage& image, const Intrinsics& k,
                                 const Pose3& initial, const AlignOptions& o, std::uint64_t seed);
 

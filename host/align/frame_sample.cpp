@@ -3,15 +3,24 @@
 #include <algorithm>
 #include <cmath>
 
+#include "host/align/light_model.h"
 #include "host/align/pose_param.h"
 
 namespace er {
 
-int ModelDims(const AlignOptions& o) { return (o.use_reflectance ? 1 : 0) + (o.use_normal ? 3 : 0); }
+int ModelDims(const AlignOptions& o, bool light_known) {
+  return (o.use_reflectance ? 1 : 0) + (o.use_normal ? 3 : 0) + (o.light_shading && light_known ? 1 : 0);
+}
+
+AlignOptions WithLight(const AlignOptions& o, bool light_known) {
+  AlignOptions r = o;
+  if (!light_known) r.light_shadows = r.light_shading = false;
+  return r;
+}
 
 void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3& cam_from_world,
                  const AlignOptions& o, int params, const PointJacobian* jac, MiSample& out) {
-  const int du = ModelDims(o), dv = view.image->channels();
+  const int du = ModelDims(o, view.light != nullptr), dv = view.image->channels();
   out.du = du;
   out.dv = dv;
   out.params = jac ? params : 0;
@@ -21,6 +30,9 @@ void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3
   const Mat3 r = cam_from_world.linear();
   Eigen::Matrix<double, 3, Eigen::Dynamic> dp(3, std::max(params, 1));
   float v[3], gx[3], gy[3];
+  const bool shading = o.light_shading && view.light;
+  const Vec3 eye = cam_from_world.inverse().translation();
+  const double light_d2 = view.light ? view.light->squaredNorm() : 1.0;
   for (int i : idx) {
     const SurfacePoint& s = view.pool->points()[i];
     const Vec3 pw = s.p.cast<double>();
@@ -29,6 +41,12 @@ void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3
     if (o.use_normal) {
       const Vec3 n = r * s.n.cast<double>();
       for (int d = 0; d < 3; ++d) out.u.push_back(static_cast<float>(n[d]));
+    }
+    if (shading) {
+      // Points drawn with the shadow test on are lit; otherwise the shading says where they are not.
+      const bool shadowed = !ShadowLight(view, o) && view.pool->InCastShadow(s, *view.light);
+      out.u.push_back(static_cast<float>(
+          PredictedShading(s, view.pool->has_reflectance(), *view.light, light_d2, eye, o, shadowed)));
     }
     const Eigen::Vector2d px = view.k.Project(pc);
     view.image->Sample(px.x(), px.y(), v, jac ? gx : nullptr, jac ? gy : nullptr);
@@ -42,9 +60,9 @@ void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3
 }
 
 std::vector<double> ImageSpread(const FrameView& view, const Pose3& cam_from_world, const AlignOptions& o,
-                                int n, std::mt19937_64& rng) {
+                                int n, std::mt19937_64& rng, double* shading_std) {
   std::vector<int> idx;
-  view.pool->DrawVisible(cam_from_world, view.k, o.border_px, n, rng, idx, 20 * n);
+  view.pool->DrawVisible(cam_from_world, view.k, o.border_px, n, rng, idx, 20 * n, ShadowLight(view, o));
   const int dv = view.image->channels();
   std::vector<double> sd(dv, 0.0);
   MiSample s;
@@ -57,10 +75,22 @@ std::vector<double> ImageSpread(const FrameView& view, const Pose3& cam_from_wor
     for (int i = 0; i < m; ++i) var += (s.v[i * dv + c] - mean) * (s.v[i * dv + c] - mean);
     sd[c] = std::max(std::sqrt(var / std::max(m, 1)), 0.02);
   }
+  if (shading_std) {
+    *shading_std = 0;
+    if (o.light_shading && view.light && m > 0) {
+      const int du = s.du;
+      double mean = 0, var = 0;
+      for (int i = 0; i < m; ++i) mean += s.u[i * du + du - 1];
+      mean /= m;
+      for (int i = 0; i < m; ++i) var += (s.u[i * du + du - 1] - mean) * (s.u[i * du + du - 1] - mean);
+      *shading_std = std::sqrt(var / m);
+    }
+  }
   return sd;
 }
 
-ParzenKernel MakeKernel(const SurfacePool& pool, const AlignOptions& o, const std::vector<double>& v_std) {
+ParzenKernel MakeKernel(const SurfacePool& pool, const AlignOptions& o, const std::vector<double>& v_std,
+                        const double* shading_std) {
   ParzenKernel k;
   if (o.use_reflectance) {
     const double s = o.kernel_reflectance * std::max(pool.reflectance_std(), 0.01);
@@ -68,11 +98,23 @@ ParzenKernel MakeKernel(const SurfacePool& pool, const AlignOptions& o, const st
   }
   if (o.use_normal)
     for (int d = 0; d < 3; ++d) k.inv_var_u.push_back(1.0 / (o.kernel_normal * o.kernel_normal));
+  if (o.light_shading && shading_std) {
+    const double s = o.kernel_shading * std::max(*shading_std, 0.01);
+    k.inv_var_u.push_back(1.0 / (s * s));
+  }
   for (double sd : v_std) {
     const double s = o.kernel_v * sd;
     k.inv_var_v.push_back(1.0 / (s * s));
   }
   return k;
+}
+
+ParzenKernel ViewKernel(const FrameView& view, const Pose3& cam_from_world, const AlignOptions& o, int n,
+                        std::mt19937_64& rng) {
+  double shading_std = 0;
+  const std::vector<double> v_std = ImageSpread(view, cam_from_world, o, n, rng, &shading_std);
+  const bool shading = o.light_shading && view.light;
+  return MakeKernel(*view.pool, o, v_std, shading ? &shading_std : nullptr);
 }
 
 }  // namespace er

@@ -21,13 +21,24 @@ struct FrameView {
   const SurfacePool* pool = nullptr;
   const AlignImage* image = nullptr;
   Intrinsics k;
+  // The frame's light in the world frame when the calibration records it (light_model.h); the
+  // options say what is made of it (light_shadows, light_shading).
+  const Vec3* light = nullptr;
 };
+
+// The light whose cast shadows the sample leaves out, or null.
+inline const Vec3* ShadowLight(const FrameView& v, const AlignOptions& o) {
+  return o.light_shadows ? v.light : nullptr;
+}
+// `o` with the light's uses turned off when the frame has no known light.
+AlignOptions WithLight(const AlignOptions& o, bool light_known);
 
 // dp_cam/dtheta (3 x params) of a point; p_world and p_cam given.
 using PointJacobian =
     std::function<void(const Vec3& p_world, const Vec3& p_cam, Eigen::Matrix<double, 3, Eigen::Dynamic>& j)>;
 
-int ModelDims(const AlignOptions& o);
+// The model properties' dimensions; the light's shading counts only when the light is known.
+int ModelDims(const AlignOptions& o, bool light_known = false);
 
 // Fills `out` for the points `idx` at `cam_from_world`; dv_dp only when `jac` is given.
 void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3& cam_from_world,
@@ -35,9 +46,15 @@ void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3
 
 // Standard deviation of each image channel over `n` visible points at the pose (at the image's
 // current smoothing); a floor keeps a flat image from collapsing the kernel.
+// `shading_std` (when given) receives the predicted shading's standard deviation there.
 std::vector<double> ImageSpread(const FrameView& view, const Pose3& cam_from_world, const AlignOptions& o,
-                                int n, std::mt19937_64& rng);
+                                int n, std::mt19937_64& rng, double* shading_std = nullptr);
 
-ParzenKernel MakeKernel(const SurfacePool& pool, const AlignOptions& o, const std::vector<double>& v_std);
+// `shading_std`: the predicted shading's spread when the sample carries it (null: it does not).
+ParzenKernel MakeKernel(const SurfacePool& pool, const AlignOptions& o, const std::vector<double>& v_std,
+                        const double* shading_std = nullptr);
+// ImageSpread and MakeKernel for the view's sample (with the light's shading when it has it).
+ParzenKernel ViewKernel(const FrameView& view, const Pose3& cam_from_world, const AlignOptions& o, int n,
+                        std::mt19937_64& rng);
 
 }  // namespace er

@@ -11,6 +11,7 @@
 #include "host/align/coarse_search.h"
 #include "host/align/frame_sample.h"
 #include "host/align/histogram_mi.h"
+#include "host/align/light_model.h"
 #include "host/align/nelder_mead.h"
 #include "host/align/pose_param.h"
 
@@ -44,6 +45,15 @@ void CheckFinite(const RigState& s) {
   if (!ok) throw Error("rig alignment diverged: the rig state is no longer finite", Code::kFault);
 }
 
+// The frame's light in the world at the state's table pose (zero when unknown: see UseLight).
+Vec3 FrameLight(const RigFrame& frame, const RigState& st, std::size_t f) {
+  return frame.light_table ? LightInWorld(*frame.light_table, st.TableFromWorldAt(f)) : Vec3::Zero();
+}
+// What FrameView::light takes: the light when the options (already resolved) use it.
+const Vec3* UseLight(const AlignOptions& o, const Vec3& light) {
+  return o.light_shadows || o.light_shading ? &light : nullptr;
+}
+
 // The rig's parameters as one vector, relative to a reference state (for drift and averaging).
 struct RigPath {
   std::vector<Eigen::VectorXd> at;
@@ -66,7 +76,8 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
     std::vector<ParzenKernel> kernels(nf);
     for (int f = 0; f < nf; ++f) {
       frames[f].image->SetSmoothing(sigma, sigma <= o.sharp_silhouette_px);
-      kernels[f] = MakeKernel(pool, o, ImageSpread({&pool, frames[f].image, frames[f].k}, st.CamFromWorld(f), o, 200, rng));
+      const Vec3 light = FrameLight(frames[f], st, f);
+      kernels[f] = ViewKernel({&pool, frames[f].image, frames[f].k, UseLight(o, light)}, st.CamFromWorld(f), o, 200, rng);
     }
     const RigState ref = st;
     const Vec3 ref_centre = ref.cam_from_table * AxisCentre(pool, ref);
@@ -99,11 +110,14 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
           }
           if (o.rig_angles) j.col(ng) = rc * Vec3::UnitZ().cross(rz * pa) * ps.rot;
         };
-        const FrameView view{&pool, frames[f].image, frames[f].k};
+        // The light moves with the table angle (and axis) the search is solving for.
+        const Vec3 light = FrameLight(frames[f], st, f);
+        const FrameView view{&pool, frames[f].image, frames[f].k, UseLight(o, light)};
+        const Vec3* shadow = ShadowLight(view, o);
         ia.clear();
         ib.clear();
-        pool.DrawVisible(pose, frames[f].k, o.border_px, o.rig_samples, rng, ia, 20 * o.rig_samples);
-        pool.DrawVisible(pose, frames[f].k, o.border_px, o.rig_samples, rng, ib, 20 * o.rig_samples);
+        pool.DrawVisible(pose, frames[f].k, o.border_px, o.rig_samples, rng, ia, 20 * o.rig_samples, shadow);
+        pool.DrawVisible(pose, frames[f].k, o.border_px, o.rig_samples, rng, ib, 20 * o.rig_samples, shadow);
         if (std::min(ia.size(), ib.size()) < 8) continue;
         BuildSample(view, ia, pose, o, np, &jac, sa);
         BuildSample(view, ib, pose, o, np, &jac, sb);
@@ -254,8 +268,14 @@ RigState AlignRigHistogram(const SurfacePool& pool, const std::vector<RigFrame>&
 }  // namespace
 
 RigResult AlignRig(const SurfacePool& pool, const std::vector<RigFrame>& frames, const RigState& initial,
-                   const AlignOptions& o, std::uint64_t seed) {
+                   const AlignOptions& o_in, std::uint64_t seed) {
+  const bool lights = o_in.estimator == AlignEstimator::kParzen &&
+                      std::all_of(frames.begin(), frames.end(), [](const RigFrame& f) { return f.light_table; });
+  const AlignOptions o = WithLight(o_in, lights && !frames.empty());
   if (frames.empty()) throw Error("rig alignment needs at least one colour frame");
+  if (ModelDims(o, lights) == 0)
+    throw Error("no model property left: the light's shading needs a light the calibration records "
+                "(calibration.json $.lights) for every frame's light id", Code::kInvalidArgument);
   if (initial.angle_deg.size() != frames.size()) throw Error("rig alignment: one angle per frame expected");
   CheckFinite(initial);
   const auto t0 = std::chrono::steady_clock::now();
@@ -264,8 +284,10 @@ RigResult AlignRig(const SurfacePool& pool, const std::vector<RigFrame>& frames,
   res.frames.resize(frames.size());
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const Pose3 p = initial.CamFromWorld(f);
-    report[f] = ReportKernel(pool, *frames[f].image, frames[f].k, p, o, seed + f);
-    res.frames[f].mi_before = ReportMutualInformation(pool, *frames[f].image, frames[f].k, p, o, seed + f, report[f]);
+    const Vec3 light = FrameLight(frames[f], initial, f);
+    report[f] = ReportKernel(pool, *frames[f].image, frames[f].k, p, o, seed + f, UseLight(o, light));
+    res.frames[f].mi_before =
+        ReportMutualInformation(pool, *frames[f].image, frames[f].k, p, o, seed + f, report[f], UseLight(o, light));
   }
   RigState start = initial;
   AlignOptions local = o;
@@ -302,7 +324,9 @@ RigResult AlignRig(const SurfacePool& pool, const std::vector<RigFrame>& frames,
   for (std::size_t f = 0; f < frames.size(); ++f) {
     AlignResult& r = res.frames[f];
     r.cam_from_world = res.state.CamFromWorld(f);
-    r.mi_after = ReportMutualInformation(pool, *frames[f].image, frames[f].k, r.cam_from_world, o, seed + f, report[f]);
+    const Vec3 light = FrameLight(frames[f], res.state, f);
+    r.mi_after = ReportMutualInformation(pool, *frames[f].image, frames[f].k, r.cam_from_world, o, seed + f,
+                                         report[f], UseLight(o, light));
     r.iterations = res.iterations;
     r.converged = res.converged;
   }

@@ -5,6 +5,7 @@
 // and y, offset along x and y; 4 DoF) and one angle correction per frame maximises the summed
 // mutual information of all frames.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "common/geometry.h"
@@ -23,11 +24,15 @@ struct RigState {
   Pose3 CamFromWorld(std::size_t f) const {
     return cam_from_table * TableFromWorld(angle_deg[f]) * axis_from_world;
   }
+  Pose3 TableFromWorldAt(std::size_t f) const { return TableFromWorld(angle_deg[f]) * axis_from_world; }
 };
 
 struct RigFrame {
   AlignImage* image = nullptr;
   Intrinsics k;
+  // The frame's light (table frame) when the calibration records it; the light's uses (see
+  // AlignOptions) apply only when every frame has one.
+  std::optional<Vec3> light_table = std::nullopt;
 };
 
 struct RigResult {

@@ -17,6 +17,7 @@ SurfacePool::SurfacePool(const TriMesh& mesh, const RayCaster& caster, int point
   }
   if (total <= 0) return;
   const bool has_refl = !mesh.reflectance.empty();
+  has_reflectance_ = has_refl;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   points_.reserve(points);
@@ -52,8 +53,20 @@ SurfacePool::SurfacePool(const TriMesh& mesh, const RayCaster& caster, int point
   reflectance_std_ = std::sqrt(var_r / points_.size());
 }
 
+bool SurfacePool::InCastShadow(const SurfacePoint& s, const Vec3& light_world) const {
+  const Vec3 p = s.p.cast<double>(), n = s.n.cast<double>();
+  Vec3 to = light_world - p;
+  const double dist = to.norm();
+  to /= dist;
+  if (n.dot(to) <= 0) return false;
+  // Off the surface along the normal, so that the point's own triangle is no blocker.
+  const double eps = std::max(1e-4, 1e-3 * radius_);
+  const Vec3 org = p + eps * n;
+  return caster_.Occluded(org.cast<float>(), to.cast<float>(), 0.0f, static_cast<float>(dist));
+}
+
 bool SurfacePool::Visible(const SurfacePoint& s, const Pose3& cam_from_world, const Intrinsics& k,
-                          double border_px, Vec3* p_cam) const {
+                          double border_px, Vec3* p_cam, const Vec3* shadow_light) const {
   const Vec3 pw = s.p.cast<double>();
   const Vec3 pc = cam_from_world * pw;
   if (p_cam) *p_cam = pc;
@@ -70,18 +83,20 @@ bool SurfacePool::Visible(const SurfacePoint& s, const Pose3& cam_from_world, co
   const double dist = d.norm();
   // Stop short of the point itself so that its own triangle does not count as a blocker.
   const double tfar = dist - std::max(2e-4, 1e-3 * dist);
-  if (tfar <= 0) return true;
-  return !caster_.Occluded(eye.cast<float>(), (d / dist).cast<float>(), 0.0f, static_cast<float>(tfar));
+  if (tfar > 0 && caster_.Occluded(eye.cast<float>(), (d / dist).cast<float>(), 0.0f, static_cast<float>(tfar)))
+    return false;
+  return !shadow_light || !InCastShadow(s, *shadow_light);
 }
 
 void SurfacePool::DrawVisible(const Pose3& cam_from_world, const Intrinsics& k, double border_px, int n,
-                              std::mt19937_64& rng, std::vector<int>& out, int max_tries) const {
+                              std::mt19937_64& rng, std::vector<int>& out, int max_tries,
+                              const Vec3* shadow_light) const {
   if (points_.empty()) return;
   std::uniform_int_distribution<int> pick(0, static_cast<int>(points_.size()) - 1);
   int found = 0;
   for (int t = 0; t < max_tries && found < n; ++t) {
     const int i = pick(rng);
-    if (Visible(points_[i], cam_from_world, k, border_px)) {
+    if (Visible(points_[i], cam_from_world, k, border_px, nullptr, shadow_light)) {
       out.push_back(i);
       ++found;
     }

@@ -33,8 +33,13 @@ class SurfacePool {
 
   // True when the point projects inside the image (border_px margin), faces the camera and
   // nothing lies between it and the camera. `p_cam` receives the point in the camera frame.
+  // With `shadow_light` (world frame), a point in that light's cast shadow counts as unseen.
   bool Visible(const SurfacePoint& s, const Pose3& cam_from_world, const Intrinsics& k,
-               double border_px, Vec3* p_cam = nullptr) const;
+               double border_px, Vec3* p_cam = nullptr, const Vec3* shadow_light = nullptr) const;
+  // True when the point faces the light (world frame) and the mesh lies between them. A point
+  // facing away is in its own (attached) shadow, which the normal already tells: false.
+  bool InCastShadow(const SurfacePoint& s, const Vec3& light_world) const;
+  bool has_reflectance() const { return has_reflectance_; }
   // Points seen more obliquely than this (cosine between the normal and the ray to the camera)
   // count as unseen; 0: every point facing the camera.
   void set_min_facing(double c) { min_facing_ = c; }
@@ -42,7 +47,8 @@ class SurfacePool {
   // Appends up to `n` indices of visible points drawn at random (with replacement), trying at
   // most `max_tries` candidates.
   void DrawVisible(const Pose3& cam_from_world, const Intrinsics& k, double border_px, int n,
-                   std::mt19937_64& rng, std::vector<int>& out, int max_tries) const;
+                   std::mt19937_64& rng, std::vector<int>& out, int max_tries,
+                   const Vec3* shadow_light = nullptr) const;
 
  private:
   const RayCaster& caster_;
@@ -51,6 +57,7 @@ class SurfacePool {
   double radius_ = 0;
   double reflectance_std_ = 0;
   double min_facing_ = 0;
+  bool has_reflectance_ = false;
 };
 
 }  // namespace er

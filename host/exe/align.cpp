@@ -62,6 +62,15 @@ void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::
   app.add_option("--bins", o.histogram_bins, "histogram estimator: bins per axis")
       ->check(CLI::Range(8, 256))
       ->capture_default_str();
+  app.add_flag("--light-shadows,!--no-light-shadows", o.light_shadows,
+               "with a calibrated light (calibration.json $.lights): leave out points in its cast shadow")
+      ->capture_default_str();
+  app.add_flag("--light-shading,!--no-light-shading", o.light_shading,
+               "with a calibrated light: its predicted shading as a model property")
+      ->capture_default_str();
+  app.add_option("--shading-ambient", o.shading_ambient, "predicted shading: ambient fraction")->capture_default_str();
+  app.add_option("--shading-specular", o.shading_specular, "predicted shading: highlight weight (0: Lambertian)")
+      ->capture_default_str();
   app.add_option("--seed", o.seed, "seed of every random draw")->capture_default_str();
   app.add_option("--threads", o.threads, "frames aligned at once (frame mode)")
       ->check(CLI::Range(1, 64))

@@ -368,7 +368,15 @@ TEST(AlignOptions, CheckRejectsBadValues) {
   o.iterations.pop_back();
   EXPECT_FALSE(o.Check().ok());
   o = AlignOptions{};
-  o.use_reflectance = o.use_normal = false;
+  o.use_reflectance = o.use_normal = o.light_shading = false;
+  EXPECT_FALSE(o.Check().ok());
+  o.light_shading = true;  // a calibrated light's shading alone is a model property
+  EXPECT_TRUE(o.Check().ok());
+  o = AlignOptions{};
+  o.kernel_shading = 0;
+  EXPECT_FALSE(o.Check().ok());
+  o = AlignOptions{};
+  o.shading_ambient = -0.1;
   EXPECT_FALSE(o.Check().ok());
   o = AlignOptions{};
   o.estimator = AlignEstimator::kHistogram;
