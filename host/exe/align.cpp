@@ -99,9 +99,7 @@ int RunAlign(int argc, char** argv) {
   app.add_option("--out", out_path, "the poses JSON to write")->required();
   app.add_flag("--json", json, "print a JSON summary on stdout");
   AddAlignCliOptions(app, o, mode, estimator);
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   FinishAlignCliOptions(o, mode, estimator);
   ThrowIfError(o.Check());
 

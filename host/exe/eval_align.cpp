@@ -41,9 +41,7 @@ int RunEvalAlign(int argc, char** argv) {
   app.add_option("--bands", bands, "start RMS bands LO-HI (pixels), default 10-30,30-60")->delimiter(',');
   app.add_flag("--json", json, "print the result as JSON");
   AddAlignCliOptions(app, o.align, mode_unused, estimator);
-  AddLogLevel(app, log_level);
-  if (int rc = ParseCli(app, argc, argv); rc >= 0) return rc;
-  if (!ApplyLogLevel(log_level)) return kExitUsage;
+  if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   FinishAlignCliOptions(o.align, mode_unused, estimator);
   o.modes.clear();
   for (const std::string& m : modes) {
