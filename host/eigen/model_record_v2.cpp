@@ -8,22 +8,14 @@
 #include <functional>
 #include <limits>
 
+#include "host/eigen/column_codes.h"
 #include "host/eigen/model_record.h"
 
 namespace er::model_record {
 namespace {
 
 enum PoseCode : std::uint8_t { kPoseRuns = 0, kPoseBitmask = 1, kPoseList = 2 };
-enum ColumnMode : std::uint8_t { kPlain = 0, kDelta = 1 };
 
-
-// Signed difference of two codes wrapped to `bits`, zigzagged: again a `bits`-bit code.
-std::uint32_t WrapDelta(std::uint32_t c, std::uint32_t prev, int bits) {
-  const std::uint32_t mask = (1u << bits) - 1;
-  std::int32_t d = static_cast<std::int32_t>((c - prev) & mask);
-  if (d >= (1 << (bits - 1))) d -= 1 << bits;
-  return ZigZag(d);
-}
 
 // An array: u8 bits (0 = float32, 8, 16); float32 column-major, or per column (f32 offset,
 // f32 step, u8 mode) then the codes column-major, as byte planes (low bytes, then high bytes).
@@ -47,23 +39,12 @@ void PutArray(ByteWriter& w, const float* data, std::size_t rows, std::size_t co
       const double c = step > 0 ? std::round((col[i] - static_cast<double>(lo)) / step) : 0.0;
       codes[i] = static_cast<std::uint32_t>(std::clamp(c, 0.0, levels));
     }
-    // Cost estimate: bits of the stored values around their typical size (what Huffman sees).
-    double plain = 0, delta = 0, mean = 0;
-    for (auto c : codes) mean += c;
-    mean = std::round(mean / static_cast<double>(rows));
-    for (std::size_t i = 0; i < rows; ++i) {
-      plain += std::bit_width(ZigZag(static_cast<std::int32_t>(codes[i] - mean)));
-      delta += std::bit_width(WrapDelta(codes[i], i ? codes[i - 1] : 0, bits));
-    }
-    const ColumnMode mode = delta < plain ? kDelta : kPlain;
+    const ColumnMode mode = StoreColumn(codes, bits, stored.data() + j * rows);
     w.Put<float>(lo);
     w.Put<float>(step);
     w.Put<std::uint8_t>(mode);
-    for (std::size_t i = 0; i < rows; ++i)
-      stored[j * rows + i] = mode == kDelta ? WrapDelta(codes[i], i ? codes[i - 1] : 0, bits) : codes[i];
   }
-  for (int plane = 0; plane < bits / 8; ++plane)
-    for (auto v : stored) w.Put<std::uint8_t>(static_cast<std::uint8_t>(v >> (8 * plane)));
+  PutPlanes(w, stored, bits);
 }
 
 void GetArray(ByteReader& r, float* data, std::uint64_t rows, std::uint64_t cols, const std::string& id, const char* what) {
@@ -84,21 +65,10 @@ void GetArray(ByteReader& r, float* data, std::uint64_t rows, std::uint64_t cols
     mode[j] = r.Get<std::uint8_t>(what);
     if (mode[j] > kDelta) throw Error(id + what + ": unknown column mode " + std::to_string(mode[j]), Code::kDataLoss);
   }
-  const int bytes = bits / 8;
-  r.Need(rows * cols, bytes, what);
-  std::vector<std::uint8_t> planes(rows * cols * bytes);
-  r.GetArray(planes.data(), planes.size(), what);
-  const std::uint32_t mask = (1u << bits) - 1;
-  for (std::uint64_t j = 0; j < cols; ++j) {
-    std::uint32_t c = 0;
-    for (std::uint64_t i = 0; i < rows; ++i) {
-      const std::uint64_t at = j * rows + i;
-      std::uint32_t v = planes[at];
-      if (bytes == 2) v |= static_cast<std::uint32_t>(planes[rows * cols + at]) << 8;
-      c = mode[j] == kDelta ? (c + static_cast<std::uint32_t>(UnZigZag(v))) & mask : v;
-      data[at] = static_cast<float>(lo[j] + static_cast<double>(step[j]) * c);
-    }
-  }
+  const std::vector<std::uint32_t> c = GetColumnCodes(r, rows, cols, bits, mode, what);
+  for (std::uint64_t j = 0; j < cols; ++j)
+    for (std::uint64_t i = 0; i < rows; ++i)
+      data[j * rows + i] = static_cast<float>(lo[j] + static_cast<double>(step[j]) * c[j * rows + i]);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <functional>
 
+#include "host/eigen/column_codes.h"
 #include "host/eigen/model_record.h"
 
 namespace er::model_record {
@@ -17,7 +18,6 @@ namespace {
 enum Section { kRecords = 0, kColumns = 1, kMeanCodes = 2, kVCodes = 3, kGCodes = 4 };
 // Modes 2 and 3 are reserved. A third, "slope" mode (the difference from 2 c_(i-1) - c_(i-2))
 // was measured and dropped: on the default model it made the file 1.1 % larger.
-enum ColumnMode : std::uint8_t { kPlain = 0, kDelta = 1 };
 enum RecordFlag : std::uint64_t {
   kIdDelta = 1,      // zigzag(cell_id - previous cell_id - 1) follows; else cell_id = previous + 1
   kHasD = 2,         // D follows; else the previous record's D
@@ -87,14 +87,6 @@ Column PlanColumn(const float* col, std::size_t rows, int bits, double budget) {
   return {true, static_cast<std::uint32_t>(e), static_cast<std::int64_t>(off)};
 }
 
-// Signed difference of two codes wrapped to `bits`, zigzagged: again a `bits`-bit code.
-std::uint32_t WrapDelta(std::uint32_t c, std::uint32_t prev, int bits) {
-  const std::uint32_t mask = (1u << bits) - 1;
-  std::int32_t d = static_cast<std::int32_t>((c - prev) & mask);
-  if (d >= (1 << (bits - 1))) d -= 1 << bits;
-  return ZigZag(d);
-}
-
 // u8 width goes to the records section; for 8 / 16 bits the column headers (u16 step code,
 // varint zigzag(offset) << 2 | mode) go to the columns section and the codes, column-major as
 // byte planes, to `codes`; for 0 the float32 values go to `codes`.
@@ -123,21 +115,11 @@ void PutArray(SectionsOut& out, Section codes_at, const float* data, std::size_t
       const double c = std::round(col[i] / step) - static_cast<double>(plan[j].offset);
       code[i] = static_cast<std::uint32_t>(std::clamp(c, 0.0, static_cast<double>(levels)));
     }
-    double plain = 0, delta = 0, mean = 0;
-    for (auto c : code) mean += c;
-    mean = std::round(mean / static_cast<double>(rows));
-    for (std::size_t i = 0; i < rows; ++i) {
-      plain += std::bit_width(ZigZag(static_cast<std::int32_t>(code[i] - mean)));
-      delta += std::bit_width(WrapDelta(code[i], i ? code[i - 1] : 0, bits));
-    }
-    const ColumnMode mode = delta < plain ? kDelta : kPlain;
+    const ColumnMode mode = StoreColumn(code, bits, stored.data() + j * rows);
     hdr.Put<std::uint16_t>(static_cast<std::uint16_t>(plan[j].e));
     hdr.PutVarint(ZigZag64(plan[j].offset) << 2 | mode);
-    for (std::size_t i = 0; i < rows; ++i)
-      stored[j * rows + i] = mode == kDelta ? WrapDelta(code[i], i ? code[i - 1] : 0, bits) : code[i];
   }
-  for (int plane = 0; plane < bits / 8; ++plane)
-    for (auto v : stored) codes.Put<std::uint8_t>(static_cast<std::uint8_t>(v >> (8 * plane)));
+  PutPlanes(codes, stored, bits);
 }
 
 void GetArray(SectionsIn& in, Section codes_at, float* data, std::uint64_t rows, std::uint64_t cols,
@@ -166,22 +148,12 @@ void GetArray(SectionsIn& in, Section codes_at, float* data, std::uint64_t rows,
     if (mode[j] > kDelta) throw Error(id + what + ": unknown column mode " + std::to_string(mode[j]), Code::kDataLoss);
     offset[j] = UnZigZag64(h >> 2);
   }
-  const int bytes = bits / 8;
-  codes.Need(rows * cols, bytes, what);
-  std::vector<std::uint8_t> planes(rows * cols * bytes);
-  codes.GetArray(planes.data(), planes.size(), what);
-  const std::uint32_t mask = (1u << bits) - 1;
-  for (std::uint64_t j = 0; j < cols; ++j) {
-    std::uint32_t c = 0;
-    for (std::uint64_t i = 0; i < rows; ++i) {
-      const std::uint64_t at = j * rows + i;
-      std::uint32_t v = planes[at];
-      if (bytes == 2) v |= static_cast<std::uint32_t>(planes[rows * cols + at]) << 8;
-      c = mode[j] == kDelta ? (c + static_cast<std::uint32_t>(UnZigZag(v))) & mask : v;
+  const std::vector<std::uint32_t> c = GetColumnCodes(codes, rows, cols, bits, mode, what);
+  for (std::uint64_t j = 0; j < cols; ++j)
+    for (std::uint64_t i = 0; i < rows; ++i)
       // offset + c is an integer below 2^41, exact in double; one rounding, then one to float.
-      data[at] = static_cast<float>(static_cast<double>(offset[j] + static_cast<std::int64_t>(c)) * step[j]);
-    }
-  }
+      data[j * rows + i] =
+          static_cast<float>(static_cast<double>(offset[j] + static_cast<std::int64_t>(c[j * rows + i])) * step[j]);
 }
 
 }  // namespace
