@@ -36,8 +36,12 @@ AlignModel::AlignModel(TriMesh mesh, const AlignOptions& o, const std::string& n
   if (pool_->points().empty()) throw Error("mesh " + name + " has no surface area: nothing to align to");
 }
 
+const nlohmann::json& CalibrationRoot(const nlohmann::json& calibration) {
+  return calibration.contains("calibration") ? calibration["calibration"] : calibration;
+}
+
 const nlohmann::json* CameraCalibrationJson(const nlohmann::json& calibration) {
-  const nlohmann::json& c = calibration.contains("calibration") ? calibration["calibration"] : calibration;
+  const nlohmann::json& c = CalibrationRoot(calibration);
   if (!c.is_object() || !c.contains("camera") || !c["camera"].is_object()) return nullptr;
   return &c["camera"];
 }

@@ -37,7 +37,9 @@ class AlignModel {
   std::unique_ptr<SurfacePool> pool_;
 };
 
-// calibration.json's $.camera object (the file's own or under "calibration"), or null.
+// calibration.json's object (the file's own, or under a top-level "calibration" wrapper).
+const nlohmann::json& CalibrationRoot(const nlohmann::json& calibration);
+// calibration.json's $.camera object, or null.
 const nlohmann::json* CameraCalibrationJson(const nlohmann::json& calibration);
 // The rig calibration recorded with the capture ($.camera.intrinsics, $.camera.cam_from_table;
 // a top-level "calibration" wrapper is accepted too).

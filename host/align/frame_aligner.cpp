@@ -193,7 +193,7 @@ AlignResult AlignFrame(const SurfacePool& pool, AlignImage& image, const Intrins
   if (ModelDims(o, light_world != nullptr) == 0)
     throw Error("no model property left: the light's shading needs a light the calibration records "
                 "(calibration.json $.lights) for the frame's light id", Code::kInvalidArgument);
-  const Vec3* light = o.light_shadows || o.light_shading ? light_world : nullptr;
+  const Vec3* light = UsedLight(o, light_world);
   const auto t0 = std::chrono::steady_clock::now();
   const ParzenKernel report = ReportKernel(pool, image, k, initial, o, seed, light);
   const double before = ReportMutualInformation(pool, image, k, initial, o, seed, report, light);

@@ -59,6 +59,20 @@ void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3
   }
 }
 
+namespace {
+
+// Standard deviation of x[i * stride + at] over m samples (0 when there are none).
+double SpreadOf(const std::vector<float>& x, int stride, int at, int m) {
+  if (m <= 0) return 0;
+  double mean = 0, var = 0;
+  for (int i = 0; i < m; ++i) mean += x[i * stride + at];
+  mean /= m;
+  for (int i = 0; i < m; ++i) var += (x[i * stride + at] - mean) * (x[i * stride + at] - mean);
+  return std::sqrt(var / m);
+}
+
+}  // namespace
+
 std::vector<double> ImageSpread(const FrameView& view, const Pose3& cam_from_world, const AlignOptions& o,
                                 int n, std::mt19937_64& rng, double* shading_std) {
   std::vector<int> idx;
@@ -68,24 +82,9 @@ std::vector<double> ImageSpread(const FrameView& view, const Pose3& cam_from_wor
   MiSample s;
   BuildSample(view, idx, cam_from_world, o, 0, nullptr, s);
   const int m = static_cast<int>(idx.size());
-  for (int c = 0; c < dv; ++c) {
-    double mean = 0, var = 0;
-    for (int i = 0; i < m; ++i) mean += s.v[i * dv + c];
-    mean /= std::max(m, 1);
-    for (int i = 0; i < m; ++i) var += (s.v[i * dv + c] - mean) * (s.v[i * dv + c] - mean);
-    sd[c] = std::max(std::sqrt(var / std::max(m, 1)), 0.02);
-  }
-  if (shading_std) {
-    *shading_std = 0;
-    if (o.light_shading && view.light && m > 0) {
-      const int du = s.du;
-      double mean = 0, var = 0;
-      for (int i = 0; i < m; ++i) mean += s.u[i * du + du - 1];
-      mean /= m;
-      for (int i = 0; i < m; ++i) var += (s.u[i * du + du - 1] - mean) * (s.u[i * du + du - 1] - mean);
-      *shading_std = std::sqrt(var / m);
-    }
-  }
+  for (int c = 0; c < dv; ++c) sd[c] = std::max(SpreadOf(s.v, dv, c, m), 0.02);
+  // The shading is the last model property when the sample carries it.
+  if (shading_std) *shading_std = o.light_shading && view.light ? SpreadOf(s.u, s.du, s.du - 1, m) : 0.0;
   return sd;
 }
 

@@ -30,6 +30,10 @@ struct FrameView {
 inline const Vec3* ShadowLight(const FrameView& v, const AlignOptions& o) {
   return o.light_shadows ? v.light : nullptr;
 }
+// What FrameView::light takes: the light when the options (already resolved by WithLight) use it.
+inline const Vec3* UsedLight(const AlignOptions& o, const Vec3* light) {
+  return o.light_shadows || o.light_shading ? light : nullptr;
+}
 // `o` with the light's uses turned off when the frame has no known light.
 AlignOptions WithLight(const AlignOptions& o, bool light_known);
 

@@ -5,12 +5,13 @@
 #include <string>
 
 #include "common/status.h"
+#include "host/align/align_stage.h"
 
 namespace er {
 
 std::map<int, Vec3> ReadLightCalibration(const nlohmann::json& calibration) {
   std::map<int, Vec3> out;
-  const nlohmann::json& c = calibration.contains("calibration") ? calibration["calibration"] : calibration;
+  const nlohmann::json& c = CalibrationRoot(calibration);
   if (!c.is_object() || !c.contains("lights")) return out;
   const nlohmann::json& lights = c["lights"];
   if (!lights.is_array()) throw Error("calibration.json: $.lights: expected an array of {id, position_table}");

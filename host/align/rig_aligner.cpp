@@ -45,13 +45,9 @@ void CheckFinite(const RigState& s) {
   if (!ok) throw Error("rig alignment diverged: the rig state is no longer finite", Code::kFault);
 }
 
-// The frame's light in the world at the state's table pose (zero when unknown: see UseLight).
+// The frame's light in the world at the state's table pose (zero when unknown: see UsedLight).
 Vec3 FrameLight(const RigFrame& frame, const RigState& st, std::size_t f) {
   return frame.light_table ? LightInWorld(*frame.light_table, st.TableFromWorldAt(f)) : Vec3::Zero();
-}
-// What FrameView::light takes: the light when the options (already resolved) use it.
-const Vec3* UseLight(const AlignOptions& o, const Vec3& light) {
-  return o.light_shadows || o.light_shading ? &light : nullptr;
 }
 
 // The rig's parameters as one vector, relative to a reference state (for drift and averaging).
@@ -77,7 +73,7 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
     for (int f = 0; f < nf; ++f) {
       frames[f].image->SetSmoothing(sigma, sigma <= o.sharp_silhouette_px);
       const Vec3 light = FrameLight(frames[f], st, f);
-      kernels[f] = ViewKernel({&pool, frames[f].image, frames[f].k, UseLight(o, light)}, st.CamFromWorld(f), o, 200, rng);
+      kernels[f] = ViewKernel({&pool, frames[f].image, frames[f].k, UsedLight(o, &light)}, st.CamFromWorld(f), o, 200, rng);
     }
     const RigState ref = st;
     const Vec3 ref_centre = ref.cam_from_table * AxisCentre(pool, ref);
@@ -112,7 +108,7 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
         };
         // The light moves with the table angle (and axis) the search is solving for.
         const Vec3 light = FrameLight(frames[f], st, f);
-        const FrameView view{&pool, frames[f].image, frames[f].k, UseLight(o, light)};
+        const FrameView view{&pool, frames[f].image, frames[f].k, UsedLight(o, &light)};
         const Vec3* shadow = ShadowLight(view, o);
         ia.clear();
         ib.clear();
@@ -285,9 +281,9 @@ RigResult AlignRig(const SurfacePool& pool, const std::vector<RigFrame>& frames,
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const Pose3 p = initial.CamFromWorld(f);
     const Vec3 light = FrameLight(frames[f], initial, f);
-    report[f] = ReportKernel(pool, *frames[f].image, frames[f].k, p, o, seed + f, UseLight(o, light));
+    report[f] = ReportKernel(pool, *frames[f].image, frames[f].k, p, o, seed + f, UsedLight(o, &light));
     res.frames[f].mi_before =
-        ReportMutualInformation(pool, *frames[f].image, frames[f].k, p, o, seed + f, report[f], UseLight(o, light));
+        ReportMutualInformation(pool, *frames[f].image, frames[f].k, p, o, seed + f, report[f], UsedLight(o, &light));
   }
   RigState start = initial;
   AlignOptions local = o;
@@ -326,7 +322,7 @@ RigResult AlignRig(const SurfacePool& pool, const std::vector<RigFrame>& frames,
     r.cam_from_world = res.state.CamFromWorld(f);
     const Vec3 light = FrameLight(frames[f], res.state, f);
     r.mi_after = ReportMutualInformation(pool, *frames[f].image, frames[f].k, r.cam_from_world, o, seed + f,
-                                         report[f], UseLight(o, light));
+                                         report[f], UsedLight(o, &light));
     r.iterations = res.iterations;
     r.converged = res.converged;
   }
