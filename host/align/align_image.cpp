@@ -33,6 +33,29 @@ AlignImage::AlignImage(const RgbImage& rgb, int channels, double background_leve
   SetSmoothing(0);
 }
 
+AlignImage AlignImage::MaskImage(double level) const {
+  AlignImage m;
+  std::vector<float> mask = mask_;
+  if (level >= 0) {
+    const std::size_t n = static_cast<std::size_t>(width_) * height_;
+    mask.assign(n, 0.0f);
+    for (std::size_t i = 0; i < n; ++i) {
+      float v = 0;
+      for (int c = 0; c < channels_; ++c) v = std::max(v, raw_[c][i]);
+      mask[i] = v > level ? 1.0f : 0.0f;
+    }
+  }
+  double fg = 0;
+  for (float v : mask) fg += v;
+  if (mask.empty() || fg == 0 || fg == static_cast<double>(mask.size())) return m;
+  m.width_ = width_;
+  m.height_ = height_;
+  m.channels_ = 1;
+  m.raw_.assign(1, std::move(mask));
+  m.SetSmoothing(0);
+  return m;
+}
+
 void AlignImage::SetSmoothing(double sigma_px, bool sharp_silhouette) {
   if (sigma_px == sigma_ && sharp_silhouette == sharp_) return;
   sigma_ = sigma_px;

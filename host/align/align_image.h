@@ -15,6 +15,13 @@ class AlignImage {
   // at or below `background_level` (0..1; negative: none) are background, see SetSmoothing.
   AlignImage(const RgbImage& rgb, int channels, double background_level = -1);
 
+  // The object/background mask (1 / 0, one channel, no background of its own) as an image, for
+  // the silhouette term: its blurred outline sits where the object's is, whatever the shading
+  // near the rim. `level` (0..1) thresholds the channels' maximum (intensity: the luma) afresh,
+  // for a background that is not black; negative: the background mask the image was built with.
+  // Empty (width 0) when there is no background (or nothing but background).
+  AlignImage MaskImage(double level = -1) const;
+
   int width() const { return width_; }
   int height() const { return height_; }
   int channels() const { return channels_; }
@@ -38,6 +45,7 @@ class AlignImage {
   void Sample(double x, double y, float* v, float* dvdx = nullptr, float* dvdy = nullptr) const;
 
  private:
+  AlignImage() = default;
   int width_ = 0, height_ = 0, channels_ = 1;
   double sigma_ = -1;
   bool sharp_ = true;

@@ -57,6 +57,14 @@ Status AlignOptions::Check() const {
   if (!(min_facing >= 0) || min_facing >= 1) return bad("min_facing must be in [0, 1)");
   if (!(border_px >= 0)) return bad("border_px must be >= 0");
   if (report_samples < 50) return bad("report_samples must be >= 50");
+  if (silhouette_pairs < 8 || silhouette_pairs > 20000) return bad("silhouette_pairs must be in 8..20000");
+  if (!(silhouette_weight > 0) || silhouette_weight > 100) return bad("silhouette_weight must be in (0, 100]");
+  if (!(silhouette_offset_px > 0) || silhouette_offset_px > 50) return bad("silhouette_offset_px must be in (0, 50]");
+  if (!(silhouette_min_sigma_px >= 0) || silhouette_min_sigma_px > 64)
+    return bad("silhouette_min_sigma_px must be in 0..64");
+  if (!(silhouette_rim_facing > 0) || silhouette_rim_facing >= 1) return bad("silhouette_rim_facing must be in (0, 1)");
+  if (!(silhouette_level < 1)) return bad("silhouette_level must be < 1 (negative: background_level)");
+
   if (!(sharp_silhouette_px >= 0)) return bad("sharp_silhouette_px must be >= 0");
   if (!(background_level < 1)) return bad("background_level must be < 1 (negative: none)");
   if (coarse_factors.empty()) return bad("coarse_factors needs at least one level");

@@ -96,6 +96,20 @@ struct AlignOptions {
   double shading_ambient = 0.06;      // predicted shading: ambient fraction of the albedo
   double shading_specular = 0.0;      // ... Blinn-Phong highlight weight (0: Lambertian)
   double shading_shininess = 60.0;    // ... and exponent
+  // Silhouette term (rim_sample.h; Parzen, both modes; the histogram estimator's coarse search is
+  // silhouette-aware already): the MI of an in/out label of point pairs straddling the model's
+  // outline with the image's object mask, added to the properties' MI. For a model whose normals
+  // are poor (a visual hull) seen on a separable background; the commands turn it on when the
+  // reflectance is not used (ResolveSilhouette in host/exe/align.cpp).
+  bool silhouette = false;
+  int silhouette_pairs = 150;         // pairs per sample (A and B each), frame mode; rig mode: rig_samples / 2
+  double silhouette_weight = 1.0;     // its MI's weight against the properties'
+  double silhouette_offset_px = 1.0;  // pairs sit at least this far either side of the outline
+  double silhouette_min_sigma_px = 1.0;  // the rim's image is smoothed at least this much
+  double silhouette_rim_facing = 0.15;   // rim points: |cosine normal/ray| below this
+  // The object is what lies above this level (0..1) in the image the term reads; negative: above
+  // background_level. A dark cloth or stand behind the object needs a level above it.
+  double silhouette_level = -1;
   // Evaluation of MI before/after (fixed sample, finest smoothing).
   int report_samples = 800;
 

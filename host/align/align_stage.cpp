@@ -166,7 +166,8 @@ PosesFile AlignDataset(const Dataset& ds, const AlignModel& model, const AlignOp
                               {"estimator", AlignEstimatorName(o.estimator)},
                               {"mesh", mesh_name},
                               {"properties", {{"reflectance", o.use_reflectance}, {"normal", o.use_normal},
-                                              {"image", o.use_colour ? "rgb" : "intensity"}}},
+                                              {"image", o.use_colour ? "rgb" : "intensity"},
+                                              {"silhouette", o.silhouette && o.estimator == AlignEstimator::kParzen}}},
                               {"seed", o.seed}};
   // What was made of the calibrated light (only when every frame's light is recorded).
   const bool light = o.estimator == AlignEstimator::kParzen &&

@@ -167,7 +167,8 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o) {
                         {"properties", {{"reflectance", o.align.use_reflectance}, {"normal", o.align.use_normal},
                                         {"colour", o.align.use_colour},
                                         {"light_shadows", o.align.light_shadows},
-                                        {"light_shading", o.align.light_shading}}},
+                                        {"light_shading", o.align.light_shading},
+                                        {"silhouette", o.align.silhouette && o.align.estimator == AlignEstimator::kParzen}}},
                         {"views", nlohmann::json::array()},
                         {"results", nlohmann::json::array()}};
   for (const AlignInput& in : inputs) out["views"].push_back(in.frame.seq);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "common/log.h"
@@ -12,6 +13,7 @@
 #include "host/align/histogram_mi.h"
 #include "host/align/nelder_mead.h"
 #include "host/align/pose_param.h"
+#include "host/align/rim_sample.h"
 
 namespace er {
 
@@ -64,7 +66,15 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
   Pose3 pose = initial;
   std::vector<int> ia, ib;
   MiSample sa, sb;
-  Eigen::VectorXd g;
+  Eigen::VectorXd g, g_rim;
+  // The silhouette term reads the image's object mask, smoothed across the outline.
+  std::unique_ptr<AlignImage> rim_image;
+  if (o.silhouette) {
+    rim_image = std::make_unique<AlignImage>(image.MaskImage(o.silhouette_level));
+    if (rim_image->width() == 0) rim_image.reset();  // no background: no outline to read
+  }
+  RimSample rim_a, rim_b;
+  MiSample rsa, rsb;
   const int levels = static_cast<int>(o.smoothing_px.size());
   constexpr int kWindow = 20;
   constexpr double kBeta2 = 0.9;
@@ -73,6 +83,15 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
     const double scale = std::max(sigma, 1.0);
     image.SetSmoothing(sigma, sigma <= o.sharp_silhouette_px);
     const ParzenKernel kernel = ViewKernel(view, pose, o, 400, rng);
+    const double rim_offset = RimOffset(sigma, o);
+    ParzenKernel rim_kernel;
+    if (rim_image) {
+      rim_image->SetSmoothing(RimSmoothing(sigma, o), false);
+      rim_a.Clear();
+      DrawRimPairs(pool, pose, k, o, rim_offset, 2 * o.silhouette_pairs, rng, rim_a);
+      BuildRimSample(*rim_image, k, rim_a, pose, 0, nullptr, rsa);
+      rim_kernel = RimKernel(rsa, o);
+    }
     const Pose3 level_ref = pose;
     const Vec3 ref_centre = pose * pool.centre();
     const PixelScales ps = ScalesFor(ref_centre.z(), pool.radius(), k);
@@ -96,6 +115,18 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
       BuildSample(view, ia, pose, o, 6, &jac, sa);
       BuildSample(view, ib, pose, o, 6, &jac, sb);
       ParzenMutualInformation(sa, sb, kernel, &g);
+      if (rim_image) {
+        rim_a.Clear();
+        rim_b.Clear();
+        DrawRimPairs(pool, pose, k, o, rim_offset, o.silhouette_pairs, rng, rim_a);
+        DrawRimPairs(pool, pose, k, o, rim_offset, o.silhouette_pairs, rng, rim_b);
+        if (rim_a.points.size() >= 16 && rim_b.points.size() >= 16) {
+          BuildRimSample(*rim_image, k, rim_a, pose, 6, &jac, rsa);
+          BuildRimSample(*rim_image, k, rim_b, pose, 6, &jac, rsb);
+          ParzenMutualInformation(rsa, rsb, rim_kernel, &g_rim);
+          g += o.silhouette_weight * g_rim;
+        }
+      }
       ++res.iterations;
       // T <- T + lambda dI/dT; lambda follows the schedule and is divided by the running RMS of
       // the gradient so that it is in pixels whatever the kernel widths make |dI/dT|.

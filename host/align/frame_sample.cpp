@@ -59,9 +59,6 @@ void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3
   }
 }
 
-namespace {
-
-// Standard deviation of x[i * stride + at] over m samples (0 when there are none).
 double SpreadOf(const std::vector<float>& x, int stride, int at, int m) {
   if (m <= 0) return 0;
   double mean = 0, var = 0;
@@ -70,8 +67,6 @@ double SpreadOf(const std::vector<float>& x, int stride, int at, int m) {
   for (int i = 0; i < m; ++i) var += (x[i * stride + at] - mean) * (x[i * stride + at] - mean);
   return std::sqrt(var / m);
 }
-
-}  // namespace
 
 std::vector<double> ImageSpread(const FrameView& view, const Pose3& cam_from_world, const AlignOptions& o,
                                 int n, std::mt19937_64& rng, double* shading_std) {

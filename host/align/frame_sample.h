@@ -48,6 +48,9 @@ int ModelDims(const AlignOptions& o, bool light_known = false);
 void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3& cam_from_world,
                  const AlignOptions& o, int params, const PointJacobian* jac, MiSample& out);
 
+// Standard deviation of x[i * stride + at] over m samples (0 when there are none).
+double SpreadOf(const std::vector<float>& x, int stride, int at, int m);
+
 // Standard deviation of each image channel over `n` visible points at the pose (at the image's
 // current smoothing); a floor keeps a flat image from collapsing the kernel.
 // `shading_std` (when given) receives the predicted shading's standard deviation there.

@@ -14,6 +14,7 @@
 #include "host/align/light_model.h"
 #include "host/align/nelder_mead.h"
 #include "host/align/pose_param.h"
+#include "host/align/rim_sample.h"
 
 namespace er {
 namespace {
@@ -64,16 +65,31 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
   const int np = ng + (o.rig_angles ? 1 : 0);  // per-sample Jacobian columns
   std::vector<int> ia, ib;
   MiSample sa, sb;
-  Eigen::VectorXd g;
+  Eigen::VectorXd g, g_rim;
   constexpr int kWindow = 20;
   constexpr double kBeta2 = 0.9;
+  // The silhouette term: each frame's object mask (width 0: the frame has no background), and as
+  // many pairs per frame as the properties' sample has points.
+  std::vector<AlignImage> rim_images;
+  if (o.silhouette)
+    for (const RigFrame& fr : frames) rim_images.push_back(fr.image->MaskImage(o.silhouette_level));
+  const int rim_pairs = std::max(8, o.rig_samples / 2);
+  RimSample rim_a, rim_b;
+  MiSample rsa, rsb;
   for (std::size_t l = 0; l < o.smoothing_px.size(); ++l) {
     const double sigma = o.smoothing_px[l], scale = std::max(sigma, 1.0);
-    std::vector<ParzenKernel> kernels(nf);
+    const double rim_offset = RimOffset(sigma, o);
+    std::vector<ParzenKernel> kernels(nf), rim_kernels(rim_images.size());
     for (int f = 0; f < nf; ++f) {
       frames[f].image->SetSmoothing(sigma, sigma <= o.sharp_silhouette_px);
       const Vec3 light = FrameLight(frames[f], st, f);
       kernels[f] = ViewKernel({&pool, frames[f].image, frames[f].k, UsedLight(o, &light)}, st.CamFromWorld(f), o, 200, rng);
+      if (rim_images.empty() || rim_images[f].width() == 0) continue;
+      rim_images[f].SetSmoothing(RimSmoothing(sigma, o), false);
+      rim_a.Clear();
+      DrawRimPairs(pool, st.CamFromWorld(f), frames[f].k, o, rim_offset, 2 * rim_pairs, rng, rim_a);
+      BuildRimSample(rim_images[f], frames[f].k, rim_a, st.CamFromWorld(f), 0, nullptr, rsa);
+      rim_kernels[f] = RimKernel(rsa, o);
     }
     const RigState ref = st;
     const Vec3 ref_centre = ref.cam_from_table * AxisCentre(pool, ref);
@@ -118,6 +134,18 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
         BuildSample(view, ia, pose, o, np, &jac, sa);
         BuildSample(view, ib, pose, o, np, &jac, sb);
         ParzenMutualInformation(sa, sb, kernels[f], &g);
+        if (!rim_images.empty() && rim_images[f].width() > 0) {
+          rim_a.Clear();
+          rim_b.Clear();
+          DrawRimPairs(pool, pose, frames[f].k, o, rim_offset, rim_pairs, rng, rim_a);
+          DrawRimPairs(pool, pose, frames[f].k, o, rim_offset, rim_pairs, rng, rim_b);
+          if (rim_a.points.size() >= 16 && rim_b.points.size() >= 16) {
+            BuildRimSample(rim_images[f], frames[f].k, rim_a, pose, np, &jac, rsa);
+            BuildRimSample(rim_images[f], frames[f].k, rim_b, pose, np, &jac, rsb);
+            ParzenMutualInformation(rsa, rsb, rim_kernels[f], &g_rim);
+            g += o.silhouette_weight * g_rim;
+          }
+        }
         gsum += g.head(ng);
         if (o.rig_angles) ga[f] = g[ng];
       }

@@ -40,6 +40,7 @@ class SurfacePool {
   // facing away is in its own (attached) shadow, which the normal already tells: false.
   bool InCastShadow(const SurfacePoint& s, const Vec3& light_world) const;
   bool has_reflectance() const { return has_reflectance_; }
+  const RayCaster& caster() const { return caster_; }
   // Points seen more obliquely than this (cosine between the normal and the ray to the camera)
   // count as unseen; 0: every point facing the camera.
   void set_min_facing(double c) { min_facing_ = c; }

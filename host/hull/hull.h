@@ -19,7 +19,9 @@ namespace er {
 struct HullOptions {
   std::string poses;              // poses file; empty: DefaultPosesPath(dataset)
   SilhouetteOptions silhouette;   // threshold and morphology
-  int voxels = 128;               // grid voxels per side of the (cubic) fine grid
+  // 256: a voxel of the dino's box is then about 2 px in its images (128: 5 px, and the outline's
+  // error with it); 14 s and 70 MB on this machine.
+  int voxels = 256;               // grid voxels per side of the (cubic) fine grid
   double margin_voxels = 2;       // empty voxels kept around the coarse hull's box
   double truncation_voxels = 3;   // distances clamped to this many voxels
   int coarse_cells = 48;          // coarse carve resolution (cells along the longest side)

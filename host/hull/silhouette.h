@@ -1,7 +1,7 @@
 #pragma once
 // Object silhouettes from colour frames on a dark background: a brightness threshold cleaned by
-// morphology (the recipe the Middlebury authors give: threshold 0.19, dilate 10 px, erode 7 px),
-// and the signed distance to the silhouette's outline that the carving samples.
+// morphology (after the recipe the Middlebury authors give: threshold 0.19, dilate 10 px, erode 7 px;
+// we dilate 8, see below), and the signed distance to the silhouette's outline that the carving samples.
 #include <cstdint>
 #include <vector>
 
@@ -12,7 +12,10 @@ namespace er {
 
 struct SilhouetteOptions {
   double threshold = 0.19;  // object where the brightest channel exceeds this (0..1 of full scale)
-  int dilate_px = 10;       // closing: dilate by a disc of this radius (pixels) ...
+  // The Middlebury authors dilate by 10: their +3 px net makes the hull's outline about 3 px too
+  // wide for the alignment's silhouette term (dino, frame mode: 0 of 10 recoveries under 1 px
+  // with 10, 9 of 10 with 8 at 256 voxels, docs/alignment.md); +1 px still closes the gaps.
+  int dilate_px = 8;        // closing: dilate by a disc of this radius (pixels) ...
   int erode_px = 7;         // ... then erode by this one; dilate > erode grows it (conservative)
   int min_blob_px = 200;    // object blobs smaller than this (pixels) are noise and dropped
 

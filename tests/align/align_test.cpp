@@ -382,6 +382,18 @@ TEST(AlignOptions, CheckRejectsBadValues) {
   o.estimator = AlignEstimator::kHistogram;
   o.use_reflectance = false;
   EXPECT_FALSE(o.Check().ok());
+  // The silhouette term's settings, each refused with its field named.
+  for (auto bad : {+[](AlignOptions& a) { a.silhouette_pairs = 4; }, +[](AlignOptions& a) { a.silhouette_weight = 0; },
+                   +[](AlignOptions& a) { a.silhouette_offset_px = 0; },
+                   +[](AlignOptions& a) { a.silhouette_min_sigma_px = -1; },
+                   +[](AlignOptions& a) { a.silhouette_rim_facing = 1; },
+                   +[](AlignOptions& a) { a.silhouette_level = 1; }}) {
+    o = AlignOptions{};
+    bad(o);
+    const Status st = o.Check();
+    EXPECT_FALSE(st.ok());
+    EXPECT_NE(st.message().find("silhouette_"), std::string::npos) << st.message();
+  }
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // `etex eval-align` on real images: the Middlebury dino imported, its silhouette hull carved,
 // one view's given calibration perturbed to 10 px RMS and recovered against the hull (frame
-// mode, normals only: the hull has no reflectance). Runs the built etex; skips without it or
-// without the shared data.
+// mode, normals and the silhouette term: the hull has no reflectance), and not recovered without
+// the term. Runs the built etex; skips without it or without the shared data.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -35,8 +36,9 @@ class TempDir {
 
 int Shell(const std::string& cmd) { return std::system((cmd + " 2>/dev/null").c_str()); }
 
-// Imports the dino, carves a 64^3 hull, scores view 1 from a 10 px start; the result's JSON.
-nlohmann::json ScoreDinoView1(bool& skipped) {
+// Imports the dino, carves its hull (default settings), scores view 1 from a 10 px start with and
+// without the silhouette term; the results' JSON.
+std::pair<nlohmann::json, nlohmann::json> ScoreDinoView1(bool& skipped) {
   skipped = true;
   const std::string src = std::string(ER_SHARED_DATA_DIR) + "/middlebury/dinoSparseRing";
   const std::string etex = std::string(ER_BIN_DIR) + "/etex";
@@ -46,21 +48,27 @@ nlohmann::json ScoreDinoView1(bool& skipped) {
   EXPECT_FALSE(tmp.path().empty());
   const std::string ds = tmp.path() + "/dino", hull = tmp.path() + "/hull", out = tmp.path() + "/eval.json";
   EXPECT_EQ(Shell(etex + " import middlebury " + src + " --out " + ds), 0);
-  EXPECT_EQ(Shell(etex + " hull " + ds + " --out " + hull + " --voxels 64 > /dev/null"), 0);
+  EXPECT_EQ(Shell(etex + " hull " + ds + " --out " + hull + " > /dev/null"), 0);
   // The dino has no rig calibration: rig mode is refused, and so is the reflectance the hull lacks.
   const std::string eval = etex + " eval-align " + ds + " --mesh " + hull + "/mesh.ply";
   EXPECT_NE(Shell(eval + " --no-reflectance --modes rig --trials 1 > /dev/null"), 0);
   EXPECT_NE(Shell(eval + " --views 1 --trials 1 > /dev/null"), 0);
-  EXPECT_EQ(Shell(eval + " --no-reflectance --views 1 --trials 1 --bands 10-10 --json > " + out), 0);
-  std::ifstream in(out);
-  return nlohmann::json::parse(in, nullptr, false);
+  // The dark cloth behind the dino is above the default background level: the hull's threshold.
+  const std::string run = eval + " --no-reflectance --views 1 --trials 1 --bands 10-10 --silhouette-level 0.19 --json";
+  EXPECT_EQ(Shell(run + " > " + out), 0);
+  EXPECT_EQ(Shell(run + " --no-silhouette > " + out + ".off"), 0);
+  std::ifstream in(out), off(out + ".off");
+  return {nlohmann::json::parse(in, nullptr, false), nlohmann::json::parse(off, nullptr, false)};
 }
 
 TEST(EvalAlignMiddlebury, ScoresAPerturbedDinoViewInFrameMode) {
   bool skipped = false;
-  const nlohmann::json j = ScoreDinoView1(skipped);
+  const auto [j, off] = ScoreDinoView1(skipped);
   if (skipped) GTEST_SKIP() << "no shared Middlebury data or no built etex";
   ASSERT_TRUE(j.is_object());
+  ASSERT_TRUE(off.is_object());
+  EXPECT_TRUE(j["properties"]["silhouette"].get<bool>());  // on by default without the reflectance
+  EXPECT_FALSE(off["properties"]["silhouette"].get<bool>());
   EXPECT_FALSE(j["rig_calibration"].get<bool>());
   EXPECT_FALSE(j["properties"]["reflectance"].get<bool>());
   ASSERT_EQ(j["views"], nlohmann::json::array({1}));
@@ -70,9 +78,13 @@ TEST(EvalAlignMiddlebury, ScoresAPerturbedDinoViewInFrameMode) {
   EXPECT_EQ(b["frames"].get<int>(), 1);
   // The start really is 10 px off the given calibration (PerturbToRms hits its target within 1 %).
   EXPECT_NEAR(b["median_start_px"].get<double>(), 10.0, 0.15);
-  EXPECT_TRUE(std::isfinite(b["median_final_px"].get<double>()));
-  std::printf("dino view 1: 10 px -> %.3f px in %.2f s\n", b["median_final_px"].get<double>(),
-              b["seconds_per_frame"].get<double>());
+  const double on_px = b["median_final_px"].get<double>();
+  const double off_px = off["results"][0]["median_final_px"].get<double>();
+  std::printf("dino view 1: 10 px -> %.3f px in %.2f s (without the silhouette term %.3f px)\n", on_px,
+              b["seconds_per_frame"].get<double>(), off_px);
+  // Measured 0.38 px with the term, 8.2 px without: the normals of a hull alone peak elsewhere.
+  EXPECT_LT(on_px, 1.0);
+  EXPECT_GT(off_px, 2.0);
 }
 
 }  // namespace
