@@ -158,7 +158,22 @@ RigResult AlignWholeRig(const AlignModel& model, const std::vector<AlignInput>& 
   return AlignRig(model.pool(), frames, st, o, o.seed);
 }
 
-PosesFile AlignDataset(const Dataset& ds, const AlignModel& model, const AlignOptions& o, const std::string& mesh_name) {
+AlignOptions WithDatasetDefaults(const Dataset& ds, const AlignOptions& o) {
+  AlignOptions r = o;
+  const nlohmann::json& c = ds.capture;
+  if (r.silhouette_level < 0 && c.is_object() && c.contains("import") && c["import"].is_object()) {
+    const nlohmann::json& level = c["import"].value("object_level", nlohmann::json());
+    if (!level.is_null()) {
+      if (!level.is_number() || !(level.get<double>() >= 0 && level.get<double>() < 1))
+        throw Error(ds.dir + "/capture.json: $.import.object_level must be a number in [0, 1)");
+      r.silhouette_level = level.get<double>();
+    }
+  }
+  return r;
+}
+
+PosesFile AlignDataset(const Dataset& ds, const AlignModel& model, const AlignOptions& o_in, const std::string& mesh_name) {
+  const AlignOptions o = WithDatasetDefaults(ds, o_in);
   ThrowIfError(o.Check());
   std::vector<AlignInput> in = LoadAlignInputs(ds, o);
   for (const AlignInput& i : in) CheckSeesModel(model, i, o);

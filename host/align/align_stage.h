@@ -73,8 +73,13 @@ std::vector<AlignResult> AlignEachFrame(const AlignModel& model, const std::vect
 RigResult AlignWholeRig(const AlignModel& model, const std::vector<AlignInput>& in, const Pose3& cam_from_table,
                         const AlignOptions& o);
 
+// `o` with what the options leave to the data set filled in: a negative silhouette_level becomes
+// the level an imported data set records for its backdrop (capture.json $.import.object_level,
+// such as Middlebury's dark cloth), else stays (the background level).
+AlignOptions WithDatasetDefaults(const Dataset& ds, const AlignOptions& o);
+
 // The whole stage: inputs from the capture, checks, the chosen mode; the poses file to write
-// (per-frame statistics in extra["alignment"]["frames"]).
+// (per-frame statistics in extra["alignment"]["frames"]). Applies WithDatasetDefaults.
 PosesFile AlignDataset(const Dataset& ds, const AlignModel& model, const AlignOptions& o,
                        const std::string& mesh_name);
 

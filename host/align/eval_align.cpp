@@ -118,7 +118,9 @@ bool HasRigCalibration(const Dataset& ds) {
   return camera && camera->contains("cam_from_table");
 }
 
-nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o) {
+nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o_in) {
+  EvalAlignOptions o = o_in;
+  o.align = WithDatasetDefaults(ds, o.align);
   ThrowIfError(o.Check());
   PosesFile truth;
   const std::string truth_path = ds.dir + "/ground_truth/poses.json";
@@ -168,7 +170,9 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o) {
                                         {"colour", o.align.use_colour},
                                         {"light_shadows", o.align.light_shadows},
                                         {"light_shading", o.align.light_shading},
-                                        {"silhouette", o.align.silhouette && o.align.estimator == AlignEstimator::kParzen}}},
+                                        {"silhouette", o.align.silhouette && o.align.estimator == AlignEstimator::kParzen},
+                                        {"silhouette_level", o.align.silhouette_level >= 0 ? o.align.silhouette_level
+                                                                                           : o.align.background_level}}},
                         {"views", nlohmann::json::array()},
                         {"results", nlohmann::json::array()}};
   for (const AlignInput& in : inputs) out["views"].push_back(in.frame.seq);

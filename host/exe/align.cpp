@@ -83,7 +83,8 @@ void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::
                  "the least smoothing (sigma, pixels) of the image the silhouette term reads")
       ->capture_default_str();
   app.add_option("--silhouette-level", o.silhouette_level,
-                 "object above this level 0..1 for the silhouette term (negative: --background's)")
+                 "object above this level 0..1 for the silhouette term (negative: the data set's "
+                 "$.import.object_level, as etex import middlebury writes, else --background's)")
       ->capture_default_str();
   app.add_option("--silhouette-pairs", o.silhouette_pairs, "in/out pairs per sample (A and B each)")
       ->check(CLI::Range(8, 20000))

@@ -297,6 +297,9 @@ void ImportMiddlebury(const std::string& dir, const std::string& out) {
                                 {"par_file", fs::path(par_path).filename().string()},
                                 {"files", files},
                                 {"has_good_silhouette_list", !good.empty()},
+                                // The dark cloth behind the object lies below this, the object above
+                                // (the authors' silhouette threshold; etex align's silhouette term reads it).
+                                {"object_level", kMiddleburyObjectLevel},
                                 {"ring", {{"centre_world", vec(ring.centre)}, {"axis_world", vec(ring.axis)}}}};
   nlohmann::json capture = {
       {"session_id", session},

@@ -5,6 +5,10 @@
 
 namespace er {
 
+// The brightest channel (0..1) above which a Middlebury view shows the object rather than the dark
+// cloth behind it: the authors' silhouette threshold. Recorded as capture.json $.import.object_level.
+inline constexpr double kMiddleburyObjectLevel = 0.19;
+
 void ImportMiddlebury(const std::string& dir, const std::string& out);
 
 }  // namespace er

@@ -93,6 +93,28 @@ TEST(AlignSilhouette, MaskImageFollowsTheLevelAndIsEmptyWithoutBackground) {
   EXPECT_EQ(no_background.MaskImage().width(), 0);
 }
 
+TEST(AlignSilhouette, TheDataSetsObjectLevelFillsAnUnsetLevelOnly) {
+  Dataset ds;
+  ds.dir = "imported";
+  ds.capture = {{"import", {{"object_level", 0.3}}}};
+  AlignOptions o;
+  EXPECT_DOUBLE_EQ(WithDatasetDefaults(ds, o).silhouette_level, 0.3);
+  o.silhouette_level = 0.1;  // given on the command line: kept
+  EXPECT_DOUBLE_EQ(WithDatasetDefaults(ds, o).silhouette_level, 0.1);
+  o.silhouette_level = -1;
+  ds.capture = {{"profile", "default"}};  // a rig's own capture records none
+  EXPECT_LT(WithDatasetDefaults(ds, o).silhouette_level, 0);
+  for (const nlohmann::json& bad : {nlohmann::json("dark"), nlohmann::json(1.5)}) {
+    ds.capture = {{"import", {{"object_level", bad}}}};
+    try {
+      WithDatasetDefaults(ds, o);
+      ADD_FAILURE() << "accepted " << bad.dump();
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("$.import.object_level"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The small simulated rig (160x120) at its recorded calibration. The model's only property is a
 // constant reflectance, which carries no information: the outline is all there is to align by.
 TEST(AlignSilhouette, RecoversAModelWithAnUninformativePropertyOnlyWithTheTerm) {

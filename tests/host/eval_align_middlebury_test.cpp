@@ -53,8 +53,9 @@ std::pair<nlohmann::json, nlohmann::json> ScoreDinoView1(bool& skipped) {
   const std::string eval = etex + " eval-align " + ds + " --mesh " + hull + "/mesh.ply";
   EXPECT_NE(Shell(eval + " --no-reflectance --modes rig --trials 1 > /dev/null"), 0);
   EXPECT_NE(Shell(eval + " --views 1 --trials 1 > /dev/null"), 0);
-  // The dark cloth behind the dino is above the default background level: the hull's threshold.
-  const std::string run = eval + " --no-reflectance --views 1 --trials 1 --bands 10-10 --silhouette-level 0.19 --json";
+  // The dark cloth behind the dino is above the default background level: the import records
+  // the level that separates it (capture.json $.import.object_level), and the term reads that.
+  const std::string run = eval + " --no-reflectance --views 1 --trials 1 --bands 10-10 --json";
   EXPECT_EQ(Shell(run + " > " + out), 0);
   EXPECT_EQ(Shell(run + " --no-silhouette > " + out + ".off"), 0);
   std::ifstream in(out), off(out + ".off");
@@ -69,6 +70,7 @@ TEST(EvalAlignMiddlebury, ScoresAPerturbedDinoViewInFrameMode) {
   ASSERT_TRUE(off.is_object());
   EXPECT_TRUE(j["properties"]["silhouette"].get<bool>());  // on by default without the reflectance
   EXPECT_FALSE(off["properties"]["silhouette"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["properties"]["silhouette_level"].get<double>(), 0.19);
   EXPECT_FALSE(j["rig_calibration"].get<bool>());
   EXPECT_FALSE(j["properties"]["reflectance"].get<bool>());
   ASSERT_EQ(j["views"], nlohmann::json::array({1}));

@@ -84,6 +84,8 @@ TEST_F(MiddleburyImportTest, WritesASoundDatasetWithTheGivenCameras) {
   EXPECT_TRUE(ds.problems.empty()) << ds.problems.front();
   ASSERT_EQ(ds.Frames(Pass::kColour).size(), 4u);
   EXPECT_EQ(ds.summary.status, "complete");
+  // The backdrop's level, which the alignment's silhouette term reads.
+  EXPECT_DOUBLE_EQ(ds.capture["import"]["object_level"].get<double>(), 0.19);
 
   PosesFile poses;
   ASSERT_TRUE(ReadPoses(out + "/ground_truth/poses.json", poses).ok());
