@@ -158,6 +158,9 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o_in
   const double radius = model.pool().radius();
   const int nf = static_cast<int>(inputs.size());
 
+  // The light's uses apply only when every scored frame's light is recorded (and with EMMA).
+  const bool light_known = o.align.estimator == AlignEstimator::kParzen && !inputs.empty() &&
+                           std::all_of(inputs.begin(), inputs.end(), [](const AlignInput& in) { return in.light_table.has_value(); });
   nlohmann::json out = {{"capture", ds.dir},
                         {"mesh", mesh_path},
                         {"estimator", AlignEstimatorName(o.align.estimator)},
@@ -168,8 +171,8 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o_in
                         {"rig_calibration", rig_calibration},
                         {"properties", {{"reflectance", o.align.use_reflectance}, {"normal", o.align.use_normal},
                                         {"colour", o.align.use_colour},
-                                        {"light_shadows", o.align.light_shadows},
-                                        {"light_shading", o.align.light_shading},
+                                        {"light_shadows", light_known && o.align.light_shadows},
+                                        {"light_shading", light_known && o.align.light_shading},
                                         {"silhouette", o.align.silhouette && o.align.estimator == AlignEstimator::kParzen},
                                         {"silhouette_level", o.align.silhouette_level >= 0 ? o.align.silhouette_level
                                                                                            : o.align.background_level}}},

@@ -17,6 +17,7 @@
 #include "host/align/frame_sample.h"
 #include "host/align/light_model.h"
 #include "host/align/reprojection.h"
+#include "tests/support/small_sim_align.h"
 #include "tests/support/small_sim_json.h"
 
 namespace er {
@@ -203,31 +204,20 @@ TEST(AlignLight, RecoversPerturbationWithTheLightsShading) {
   ASSERT_TRUE(hal::sim::MakeScene(config, scene).ok());
   const AlignModel model(scene->Mesh(), AlignOptions{}, "sim");
   const Intrinsics k = config.calibration.camera;
-  AlignOptions o;
-  o.smoothing_px = {2, 1, 0.5, 0};
-  o.iterations = {120, 120, 150, 150};
-  o.rig_iterations = o.iterations;
+  AlignOptions o = test::SmallSimAlignOptions();
   // The light's shading alone, so the recovery rests on it.
   o.use_reflectance = false;
   o.use_normal = false;
   o.light_shading = true;
   o.light_shadows = true;
-  o.coarse_search = false;
   ASSERT_TRUE(o.Check().ok());
   std::vector<Eigen::Vector3f> verts;
   for (std::size_t i = 0; i < model.mesh().vertices.size(); i += 3) verts.push_back(model.mesh().vertices[i]);
   std::mt19937_64 rng(21);
   for (double angle : {30.0, 200.0}) {
-    hal::sim::RenderRequest r;
-    r.table_from_world = TableFromWorld(angle);
-    r.cam_from_world = config.calibration.cam_from_table * r.table_from_world;
-    r.intrinsics = k;
-    r.lights_on = {0};
-    r.supersample = 2;
-    r.noise_sigma = 0.8;
-    r.noise_seed = 5;
-    RgbImage img{k.width, k.height, scene->RenderColour(r)};
-    AlignImage image(img, 1, o.background_level);
+    const test::SmallSimFrame frame = test::RenderSmallSimFrame(*scene, config, angle);
+    const hal::sim::RenderRequest& r = frame.request;
+    AlignImage image(frame.image, 1, o.background_level);
     // 4 px at 160x120 is 16 px at the default 640x480.
     const Pose3 start = PerturbToRms(verts, r.cam_from_world, k, model.pool().centre(), model.pool().radius(), 4.0, rng);
     const Vec3 light = LightInWorld(config.calibration.lights[0].position_table, r.table_from_world);

@@ -15,6 +15,7 @@
 #include "host/align/frame_aligner.h"
 #include "host/align/reprojection.h"
 #include "host/align/rim_sample.h"
+#include "tests/support/small_sim_align.h"
 #include "tests/support/small_sim_json.h"
 
 namespace er {
@@ -124,28 +125,18 @@ TEST(AlignSilhouette, RecoversAModelWithAnUninformativePropertyOnlyWithTheTerm) 
   ASSERT_TRUE(hal::sim::MakeScene(config, scene).ok());
   TriMesh mesh = scene->Mesh();
   mesh.reflectance.assign(mesh.vertices.size(), 0.5f);
-  AlignOptions o;
+  AlignOptions o = test::SmallSimAlignOptions();
   o.use_normal = false;
   o.light_shading = o.light_shadows = false;
-  o.smoothing_px = {2, 1, 0.5, 0};
-  o.iterations = {120, 120, 150, 150};
-  o.rig_iterations = o.iterations;
-  o.coarse_search = false;
   const AlignModel model(mesh, o, "flat");
   const Intrinsics k = config.calibration.camera;
   std::vector<Eigen::Vector3f> verts;
   for (std::size_t i = 0; i < mesh.vertices.size(); i += 3) verts.push_back(mesh.vertices[i]);
   std::mt19937_64 rng(23);
   for (double angle : {30.0, 200.0}) {
-    hal::sim::RenderRequest r;
-    r.table_from_world = TableFromWorld(angle);
-    r.cam_from_world = config.calibration.cam_from_table * r.table_from_world;
-    r.intrinsics = k;
-    r.lights_on = {0};
-    r.supersample = 2;
-    r.noise_sigma = 0.8;
-    r.noise_seed = 5;
-    RgbImage img{k.width, k.height, scene->RenderColour(r)};
+    const test::SmallSimFrame frame = test::RenderSmallSimFrame(*scene, config, angle);
+    const hal::sim::RenderRequest& r = frame.request;
+    const RgbImage& img = frame.image;
     // 4 px at 160x120 is 16 px at the default 640x480.
     const Pose3 start =
         PerturbToRms(verts, r.cam_from_world, k, model.pool().centre(), model.pool().radius(), 4.0, rng);
