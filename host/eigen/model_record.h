@@ -28,9 +28,12 @@ std::vector<std::uint32_t> GetPoses(ByteReader& r, std::uint64_t M, std::uint32_
 inline std::uint32_t ZigZag(std::int32_t v) { return (static_cast<std::uint32_t>(v) << 1) ^ static_cast<std::uint32_t>(v >> 31); }
 inline std::int32_t UnZigZag(std::uint32_t v) { return static_cast<std::int32_t>(v >> 1) ^ -static_cast<std::int32_t>(v & 1); }
 
-// The coarsest steps the --quant-error budget allows for G's columns and V's column j (0: none).
+// The coarsest steps the --quant-error budget allows for G's columns, V's column j and the mean
+// (0: none). The budget E (RMS per synthesised value) is split evenly over the 2k + 1 quantised
+// columns: G's k, V's k and the mean (sigma = E / sqrt(2k + 1)).
 double BudgetStepG(const CellBasis& b, double quant_error);
 double BudgetStepV(const CellBasis& b, double quant_error, std::size_t j);
+double BudgetStepMean(const CellBasis& b, double quant_error);
 
 // quant_error: ModelWriteOptions::quant_error (0 = steps from the code width alone).
 void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, const ArrayBits& bits,

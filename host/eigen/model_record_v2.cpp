@@ -147,18 +147,27 @@ std::vector<std::uint32_t> GetPoses(ByteReader& r, std::uint64_t M, std::uint32_
   return poses;
 }
 
-// The error budget per value, sigma^2 = quant_error^2 / (2k) per column (uniform rounding has
-// variance step^2 / 12): a step s in G's column j moves row m by s * V_j (unit norm), so D
+// The error budget per value, sigma^2 = quant_error^2 / (2k + 1) per column (uniform rounding
+// has variance step^2 / 12): a step s in G's column j moves row m by s * V_j (unit norm), so D
 // values by s^2 / (12 D) each on average; a step s in V's column j moves each value by s * g_mj,
-// on average s^2 * mean(g_j^2) / 12.
+// on average s^2 * mean(g_j^2) / 12; a step s in the mean moves every value by s^2 / 12. The
+// mean's share matters: with the width's step alone it took about 0.2 of a level, far finer than
+// the error the budget allows, and a fifth of the file.
+namespace {
+double BudgetSigma(const CellBasis& b, double quant_error) { return quant_error / std::sqrt(2.0 * b.k() + 1.0); }
+}  // namespace
+
 double BudgetStepG(const CellBasis& b, double quant_error) {
   if (b.k() == 0) return 0.0;
-  return quant_error / std::sqrt(2.0 * b.k()) * std::sqrt(12.0 * b.dims());
+  return BudgetSigma(b, quant_error) * std::sqrt(12.0 * b.dims());
 }
 double BudgetStepV(const CellBasis& b, double quant_error, std::size_t j) {
   if (b.k() == 0) return 0.0;
   const double ms = b.G.col(static_cast<Eigen::Index>(j)).cast<double>().squaredNorm() / b.rows();
-  return ms > 0 ? quant_error / std::sqrt(2.0 * b.k()) * std::sqrt(12.0 / ms) : 0.0;
+  return ms > 0 ? BudgetSigma(b, quant_error) * std::sqrt(12.0 / ms) : 0.0;
+}
+double BudgetStepMean(const CellBasis& b, double quant_error) {
+  return BudgetSigma(b, quant_error) * std::sqrt(12.0);
 }
 
 ArrayBits DefaultBits(ModelStorage s) {
@@ -178,8 +187,9 @@ void PutCellV2(ByteWriter& w, const ModelCell& c, std::uint32_t pose_count, cons
     w.PutVarint(v);
   PutPoses(w, c.poses, pose_count);
   for (auto e : c.extra) w.PutVarint(ZigZag(e));
-  PutArray(w, b.mean.data(), b.mean.size(), 1, bits.mean);
-  std::function<double(std::size_t)> v_step, g_step;
+  std::function<double(std::size_t)> mean_step, v_step, g_step;
+  if (quant_error > 0) mean_step = [&](std::size_t) { return BudgetStepMean(b, quant_error); };
+  PutArray(w, b.mean.data(), b.mean.size(), 1, bits.mean, mean_step);
   if (quant_error > 0 && b.k() > 0) {
     g_step = [&](std::size_t) { return BudgetStepG(b, quant_error); };
     v_step = [&](std::size_t j) { return BudgetStepV(b, quant_error, j); };

@@ -180,8 +180,9 @@ void PutCellV3(SectionsOut& out, PrevV3& prev, const ModelCell& c, std::uint32_t
   PutPoses(rec, c.poses, pose_count);
   for (auto e : c.extra) rec.PutVarint(ZigZag(e));
   prev = {c.cell_id, D, nextra};
-  PutArray(out, kMeanCodes, b.mean.data(), b.mean.size(), 1, bits.mean);
-  std::function<double(std::size_t)> v_step, g_step;
+  std::function<double(std::size_t)> mean_step, v_step, g_step;
+  if (quant_error > 0) mean_step = [&](std::size_t) { return BudgetStepMean(b, quant_error); };
+  PutArray(out, kMeanCodes, b.mean.data(), b.mean.size(), 1, bits.mean, mean_step);
   if (quant_error > 0 && b.k() > 0) {
     g_step = [&](std::size_t) { return BudgetStepG(b, quant_error); };
     v_step = [&](std::size_t j) { return BudgetStepV(b, quant_error, j); };

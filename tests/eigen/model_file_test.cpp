@@ -705,17 +705,35 @@ TEST(ModelFile, Version3KeepsTheBudgetAndVersion2StillReads) {
   o.encoding = ParseModelEncoding("q8");
   o.zstd_level = 3;
   o.quant_error = 1.0;
+  int mean_budget_used = 0;  // v3 cells whose mean step the budget, not the width, set
   for (int version : {2, 3}) {
     o.version = version;
     const Model r = Decode(EncodeModel(m, o));
     for (std::size_t c = 0; c < m.cells.size(); ++c) {
-      if (m.cells[c].basis.k() == 0) continue;
+      const CellBasis& a = m.cells[c].basis;
+      const CellBasis& q = r.cells[c].basis;
+      // The budget's share per column: 2k + 1 columns (G's, V's and the mean).
+      const double sigma = o.quant_error / std::sqrt(2.0 * a.k() + 1.0);
+      auto grid_floor = [](double s) { return std::exp2(std::floor(16 * std::log2(s) + 1e-9) / 16); };
+      if (version == 3) {
+        // The mean: within half of max(width step, its budget step sigma sqrt(12) on the grid).
+        const double budget = sigma * std::sqrt(12.0);
+        const float lo = *std::min_element(a.mean.begin(), a.mean.end());
+        const float hi = *std::max_element(a.mean.begin(), a.mean.end());
+        const double step = std::max(ColumnStep(lo, hi, 8, 3), grid_floor(budget));
+        for (std::size_t i = 0; i < a.mean.size(); ++i)
+          EXPECT_LE(std::abs(a.mean[i] - q.mean[i]), step / 2 * (1 + 1e-6) + 1e-6 * std::max(std::abs(lo), std::abs(hi)))
+              << "mean " << i << ", cell " << c;
+        if (hi > lo && grid_floor(budget) > ColumnStep(lo, hi, 8, 3)) {
+          // The writer took the budget's step (a constant column stays exact): every decoded
+          // value is a multiple of it.
+          ++mean_budget_used;
+          for (float v : q.mean) EXPECT_NEAR(v / step, std::round(v / step), 1e-3) << "mean, cell " << c;
+        }
+      }
+      if (a.k() == 0) continue;
       if (version == 3) {
         // Per column: within half of max(width step, the budget step rounded down to the grid).
-        const CellBasis& a = m.cells[c].basis;
-        const CellBasis& q = r.cells[c].basis;
-        const double sigma = o.quant_error / std::sqrt(2.0 * a.k());
-        auto grid_floor = [](double s) { return std::exp2(std::floor(16 * std::log2(s) + 1e-9) / 16); };
         for (Eigen::Index j = 0; j < a.k(); ++j)
           for (bool is_v : {true, false}) {
             const Eigen::VectorXf x = is_v ? a.V.col(j) : a.G.col(j), y = is_v ? q.V.col(j) : q.G.col(j);
@@ -733,6 +751,7 @@ TEST(ModelFile, Version3KeepsTheBudgetAndVersion2StillReads) {
       EXPECT_GT(rms, 0.1) << "v" << version << " cell " << c;  // the budget is really used
     }
   }
+  EXPECT_GT(mean_budget_used, 0);
 }
 
 }  // namespace
