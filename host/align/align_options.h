@@ -10,6 +10,7 @@ namespace er {
 
 enum class AlignMode { kFrame, kRig };
 enum class AlignEstimator { kParzen, kHistogram };
+enum class SilhouetteUse { kAuto, kOn, kOff };
 const char* AlignModeName(AlignMode m);            // "frame" | "rig"
 const char* AlignEstimatorName(AlignEstimator e);  // "parzen" | "histogram"
 bool ParseAlignMode(const std::string& s, AlignMode& out);
@@ -98,11 +99,21 @@ struct AlignOptions {
   double shading_shininess = 60.0;    // ... and exponent
   // Silhouette term (rim_sample.h; Parzen, both modes; the histogram estimator's coarse search is
   // silhouette-aware already): the MI of an in/out label of point pairs straddling the model's
-  // outline with the image's object mask, added to the properties' MI. For a model whose normals
-  // are poor (a visual hull) seen on a separable background; the commands turn it on when the
-  // reflectance is not used (ResolveSilhouette in host/exe/align.cpp).
-  bool silhouette = false;
-  int silhouette_pairs = 150;         // pairs per sample (A and B each), frame mode; rig mode: rig_samples / 2
+  // outline with the image's object mask, added to the properties' MI. Texture is cut by the
+  // outline of the mesh actually used, and this fits that outline: on the demo's reconstructed
+  // mesh, compression on rig-aligned poses loses 0.004 error per pixel against the true poses with
+  // it, 0.160 without (docs/alignment.md); on a visual hull, whose normals are poor, it is what
+  // makes alignment work at all. kAuto: on in rig mode, where it costs 0.15 s per frame, and in
+  // frame mode without the reflectance; a laser model in frame mode meets its targets without it
+  // at 1.5 s per frame, and the term adds about 40 % there.
+  SilhouetteUse silhouette = SilhouetteUse::kAuto;
+  // Whether the search adds the term, by the rule above.
+  bool UseSilhouette() const {
+    if (estimator != AlignEstimator::kParzen || silhouette == SilhouetteUse::kOff) return false;
+    return silhouette == SilhouetteUse::kOn || mode == AlignMode::kRig || !use_reflectance;
+  }
+  int silhouette_pairs = 100;         // pairs per sample (A and B each), frame mode; rig mode: rig_samples / 2
+  int silhouette_every = 1;           // frame mode: the term's gradient every this many steps (weighted up)
   double silhouette_weight = 1.0;     // its MI's weight against the properties'
   double silhouette_offset_px = 1.0;  // pairs sit at least this far either side of the outline
   double silhouette_min_sigma_px = 1.0;  // the rim's image is smoothed at least this much

@@ -182,7 +182,7 @@ PosesFile AlignDataset(const Dataset& ds, const AlignModel& model, const AlignOp
                               {"mesh", mesh_name},
                               {"properties", {{"reflectance", o.use_reflectance}, {"normal", o.use_normal},
                                               {"image", o.use_colour ? "rgb" : "intensity"},
-                                              {"silhouette", o.silhouette && o.estimator == AlignEstimator::kParzen}}},
+                                              {"silhouette", o.UseSilhouette()}}},
                               {"seed", o.seed}};
   // What was made of the calibrated light (only when every frame's light is recorded).
   const bool light = o.estimator == AlignEstimator::kParzen &&

@@ -161,6 +161,13 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o_in
   // The light's uses apply only when every scored frame's light is recorded (and with EMMA).
   const bool light_known = o.align.estimator == AlignEstimator::kParzen && !inputs.empty() &&
                            std::all_of(inputs.begin(), inputs.end(), [](const AlignInput& in) { return in.light_table.has_value(); });
+  // The silhouette term's use per mode scored (AlignOptions::UseSilhouette).
+  nlohmann::json silhouette_by_mode = nlohmann::json::object();
+  for (AlignMode m : o.modes) {
+    AlignOptions ao = o.align;
+    ao.mode = m;
+    silhouette_by_mode[AlignModeName(m)] = ao.UseSilhouette();
+  }
   nlohmann::json out = {{"capture", ds.dir},
                         {"mesh", mesh_path},
                         {"estimator", AlignEstimatorName(o.align.estimator)},
@@ -173,7 +180,7 @@ nlohmann::json EvaluateAlignment(const Dataset& ds, const EvalAlignOptions& o_in
                                         {"colour", o.align.use_colour},
                                         {"light_shadows", light_known && o.align.light_shadows},
                                         {"light_shading", light_known && o.align.light_shading},
-                                        {"silhouette", o.align.silhouette && o.align.estimator == AlignEstimator::kParzen},
+                                        {"silhouette", silhouette_by_mode},
                                         {"silhouette_level", o.align.silhouette_level >= 0 ? o.align.silhouette_level
                                                                                            : o.align.background_level}}},
                         {"views", nlohmann::json::array()},

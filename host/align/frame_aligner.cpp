@@ -69,7 +69,7 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
   Eigen::VectorXd g, g_rim;
   // The silhouette term reads the image's object mask, smoothed across the outline.
   std::unique_ptr<AlignImage> rim_image;
-  if (o.silhouette) {
+  if (o.UseSilhouette()) {
     rim_image = std::make_unique<AlignImage>(image.MaskImage(o.silhouette_level));
     if (rim_image->width() == 0) rim_image.reset();  // no background: no outline to read
   }
@@ -115,7 +115,9 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
       BuildSample(view, ia, pose, o, 6, &jac, sa);
       BuildSample(view, ib, pose, o, 6, &jac, sb);
       ParzenMutualInformation(sa, sb, kernel, &g);
-      if (rim_image) {
+      // Every silhouette_every-th step, weighted up to match: the term's mean pull at a fraction
+      // of its cost (its pairs take ray casts and a second Parzen estimate).
+      if (rim_image && it % o.silhouette_every == 0) {
         rim_a.Clear();
         rim_b.Clear();
         DrawRimPairs(pool, pose, k, o, rim_offset, o.silhouette_pairs, rng, rim_a);
@@ -124,7 +126,7 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
           BuildRimSample(*rim_image, k, rim_a, pose, 6, &jac, rsa);
           BuildRimSample(*rim_image, k, rim_b, pose, 6, &jac, rsb);
           ParzenMutualInformation(rsa, rsb, rim_kernel, &g_rim);
-          g += o.silhouette_weight * g_rim;
+          g += o.silhouette_weight * o.silhouette_every * g_rim;
         }
       }
       ++res.iterations;

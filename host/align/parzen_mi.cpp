@@ -23,6 +23,7 @@ double ParzenMutualInformation(const MiSample& a, const MiSample& b, const Parze
     r_a.assign(static_cast<std::size_t>(na) * dv, 0.0);
   }
   double mi = 0;
+  float last_du2 = -1.0f, last_gu = 0.0f;
   for (int i = 0; i < nb; ++i) {
     const float* ui = b.u.data() + static_cast<std::size_t>(i) * du;
     const float* vi = b.v.data() + static_cast<std::size_t>(i) * dv;
@@ -39,7 +40,14 @@ double ParzenMutualInformation(const MiSample& a, const MiSample& b, const Parze
         const float e = vi[d] - vj[d];
         dv2 += e * e * iv[d];
       }
-      gu[j] = std::exp(-0.5f * du2);
+      // Exact shortcuts for repeated u distances (the silhouette term's 0/1 labels give only two):
+      // the exp was most of that term's cost.
+      if (du2 == 0.0f) {
+        gu[j] = 1.0f;
+      } else {
+        if (du2 != last_du2) last_du2 = du2, last_gu = std::exp(-0.5f * du2);
+        gu[j] = last_gu;
+      }
       gv[j] = std::exp(-0.5f * dv2);
       su += gu[j];
       sv += gv[j];

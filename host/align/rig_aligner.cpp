@@ -71,7 +71,7 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
   // The silhouette term: each frame's object mask (width 0: the frame has no background), and as
   // many pairs per frame as the properties' sample has points.
   std::vector<AlignImage> rim_images;
-  if (o.silhouette)
+  if (o.UseSilhouette())
     for (const RigFrame& fr : frames) rim_images.push_back(fr.image->MaskImage(o.silhouette_level));
   const int rim_pairs = std::max(8, o.rig_samples / 2);
   RimSample rim_a, rim_b;

@@ -71,9 +71,11 @@ void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::
   app.add_option("--shading-ambient", o.shading_ambient, "predicted shading: ambient fraction")->capture_default_str();
   app.add_option("--shading-specular", o.shading_specular, "predicted shading: highlight weight (0: Lambertian)")
       ->capture_default_str();
-  app.add_flag("--silhouette,!--no-silhouette", o.silhouette,
-               "parzen: add the MI of in/out point pairs across the model's outline with the image's object "
-               "mask (default: on when the reflectance is not used, as for a visual hull)");
+  // A flag pair on a tri-state: neither given keeps kAuto.
+  app.add_flag_callback("--silhouette", [&o] { o.silhouette = SilhouetteUse::kOn; },
+                        "parzen: add the MI of in/out point pairs across the model's outline with the image's "
+                        "object mask (default: in rig mode, and in frame mode without the reflectance)");
+  app.add_flag_callback("--no-silhouette", [&o] { o.silhouette = SilhouetteUse::kOff; }, "leave the silhouette term out");
   app.add_option("--silhouette-weight", o.silhouette_weight, "the silhouette term's weight against the properties' MI")
       ->capture_default_str();
   app.add_option("--silhouette-offset", o.silhouette_offset_px,
@@ -85,6 +87,9 @@ void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::
   app.add_option("--silhouette-level", o.silhouette_level,
                  "object above this level 0..1 for the silhouette term (negative: the data set's "
                  "$.import.object_level, as etex import middlebury writes, else --background's)")
+      ->capture_default_str();
+  app.add_option("--silhouette-every", o.silhouette_every, "frame mode: the silhouette term every this many steps")
+      ->check(CLI::Range(1, 16))
       ->capture_default_str();
   app.add_option("--silhouette-pairs", o.silhouette_pairs, "in/out pairs per sample (A and B each)")
       ->check(CLI::Range(8, 20000))
@@ -100,15 +105,6 @@ void FinishAlignCliOptions(AlignOptions& o, const std::string& mode, const std::
   ParseAlignMode(mode, o.mode);
   ParseAlignEstimator(estimator, o.estimator);
   o.samples_b = o.samples_a;
-}
-
-// The silhouette term's default, once the reflectance's use is settled: on without it. A laser
-// model's properties alone do better on the simulated rig's reconstructed mesh (rig mode, median
-// 0.38 px against 0.47 with the term); a visual hull's normals are poor and its outline is what it
-// gets right (Middlebury dino: diverges without the term, docs/alignment.md).
-void ResolveSilhouette(const CLI::App& app, AlignOptions& o) {
-  if (app.get_option("--silhouette")->count() == 0 && app.get_option("--no-silhouette")->count() == 0)
-    o.silhouette = !o.use_reflectance;
 }
 
 int RunAlign(int argc, char** argv) {
@@ -147,7 +143,6 @@ int RunAlign(int argc, char** argv) {
     Log("align")->warn("mesh {} has no per-vertex reflectance: aligning with the surface normal alone", mesh_path);
     o.use_reflectance = false;
   }
-  ResolveSilhouette(app, o);
   ThrowIfError(o.Check());
   const AlignModel model(std::move(mesh), o, mesh_path);
   const PosesFile poses = AlignDataset(ds, model, o, mesh_path);

@@ -11,7 +11,6 @@ namespace er {
 // Defined in align.cpp: the options the two alignment commands share.
 void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::string& estimator);
 void FinishAlignCliOptions(AlignOptions& o, const std::string& mode, const std::string& estimator);
-void ResolveSilhouette(const CLI::App& app, AlignOptions& o);
 
 int RunEvalAlign(int argc, char** argv) {
   std::string dir, log_level = "warn", mode_unused = "frame", estimator = "parzen";
@@ -44,7 +43,6 @@ int RunEvalAlign(int argc, char** argv) {
   AddAlignCliOptions(app, o.align, mode_unused, estimator);
   if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   FinishAlignCliOptions(o.align, mode_unused, estimator);
-  ResolveSilhouette(app, o.align);
   o.modes.clear();
   for (const std::string& m : modes) {
     AlignMode am;

@@ -13,8 +13,8 @@ namespace er {
 struct SilhouetteOptions {
   double threshold = 0.19;  // object where the brightest channel exceeds this (0..1 of full scale)
   // The Middlebury authors dilate by 10: their +3 px net makes the hull's outline about 3 px too
-  // wide for the alignment's silhouette term (dino, frame mode: 0 of 10 recoveries under 1 px
-  // with 10, 9 of 10 with 8 at 256 voxels, docs/alignment.md); +1 px still closes the gaps.
+  // wide for the alignment's silhouette term (dino, frame mode: 0 of 20 recoveries under 1 px
+  // with 10, 19 of 20 with 8 at 256 voxels, docs/alignment.md); +1 px still closes the gaps.
   int dilate_px = 8;        // closing: dilate by a disc of this radius (pixels) ...
   int erode_px = 7;         // ... then erode by this one; dilate > erode grows it (conservative)
   int min_blob_px = 200;    // object blobs smaller than this (pixels) are noise and dropped

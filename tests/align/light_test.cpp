@@ -210,6 +210,7 @@ TEST(AlignLight, RecoversPerturbationWithTheLightsShading) {
   o.use_normal = false;
   o.light_shading = true;
   o.light_shadows = true;
+  o.silhouette = SilhouetteUse::kOff;
   ASSERT_TRUE(o.Check().ok());
   std::vector<Eigen::Vector3f> verts;
   for (std::size_t i = 0; i < model.mesh().vertices.size(); i += 3) verts.push_back(model.mesh().vertices[i]);

@@ -141,10 +141,10 @@ TEST(AlignSilhouette, RecoversAModelWithAnUninformativePropertyOnlyWithTheTerm) 
     const Pose3 start =
         PerturbToRms(verts, r.cam_from_world, k, model.pool().centre(), model.pool().radius(), 4.0, rng);
     AlignOptions on = o, off = o;
-    on.silhouette = true;
+    on.silhouette = SilhouetteUse::kOn;
     on.silhouette_weight = 3;
     on.silhouette_offset_px = on.silhouette_min_sigma_px = 0.5;  // 2 px at 640x480
-    off.silhouette = false;
+    off.silhouette = SilhouetteUse::kOff;
     ASSERT_TRUE(on.Check().ok());
     AlignImage image_on(img, 1, o.background_level), image_off(img, 1, o.background_level);
     const double e_on =

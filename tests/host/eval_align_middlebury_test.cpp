@@ -68,8 +68,8 @@ TEST(EvalAlignMiddlebury, ScoresAPerturbedDinoViewInFrameMode) {
   if (skipped) GTEST_SKIP() << "no shared Middlebury data or no built etex";
   ASSERT_TRUE(j.is_object());
   ASSERT_TRUE(off.is_object());
-  EXPECT_TRUE(j["properties"]["silhouette"].get<bool>());  // on by default without the reflectance
-  EXPECT_FALSE(off["properties"]["silhouette"].get<bool>());
+  EXPECT_TRUE(j["properties"]["silhouette"]["frame"].get<bool>());  // on by default without the reflectance
+  EXPECT_FALSE(off["properties"]["silhouette"]["frame"].get<bool>());
   EXPECT_DOUBLE_EQ(j["properties"]["silhouette_level"].get<double>(), 0.19);
   EXPECT_FALSE(j["rig_calibration"].get<bool>());
   EXPECT_FALSE(j["properties"]["reflectance"].get<bool>());
