@@ -35,8 +35,10 @@ AlignImage::AlignImage(const RgbImage& rgb, int channels, double background_leve
 
 AlignImage AlignImage::MaskImage(double level) const {
   AlignImage m;
-  std::vector<float> mask = mask_;
-  if (level >= 0) {
+  std::vector<float> mask;
+  if (level < 0) {
+    mask = mask_;
+  } else {
     const std::size_t n = static_cast<std::size_t>(width_) * height_;
     mask.assign(n, 0.0f);
     for (std::size_t i = 0; i < n; ++i) {

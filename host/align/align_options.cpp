@@ -57,7 +57,6 @@ Status AlignOptions::Check() const {
   if (!(min_facing >= 0) || min_facing >= 1) return bad("min_facing must be in [0, 1)");
   if (!(border_px >= 0)) return bad("border_px must be >= 0");
   if (report_samples < 50) return bad("report_samples must be >= 50");
-  if (silhouette_every < 1 || silhouette_every > 16) return bad("silhouette_every must be in 1..16");
   if (silhouette_pairs < 8 || silhouette_pairs > 20000) return bad("silhouette_pairs must be in 8..20000");
   if (!(silhouette_weight > 0) || silhouette_weight > 100) return bad("silhouette_weight must be in (0, 100]");
   if (!(silhouette_offset_px > 0) || silhouette_offset_px > 50) return bad("silhouette_offset_px must be in (0, 50]");

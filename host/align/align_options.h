@@ -113,7 +113,6 @@ struct AlignOptions {
     return silhouette == SilhouetteUse::kOn || mode == AlignMode::kRig || !use_reflectance;
   }
   int silhouette_pairs = 100;         // pairs per sample (A and B each), frame mode; rig mode: rig_samples / 2
-  int silhouette_every = 1;           // frame mode: the term's gradient every this many steps (weighted up)
   double silhouette_weight = 1.0;     // its MI's weight against the properties'
   double silhouette_offset_px = 1.0;  // pairs sit at least this far either side of the outline
   double silhouette_min_sigma_px = 1.0;  // the rim's image is smoothed at least this much

@@ -73,8 +73,7 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
     rim_image = std::make_unique<AlignImage>(image.MaskImage(o.silhouette_level));
     if (rim_image->width() == 0) rim_image.reset();  // no background: no outline to read
   }
-  RimSample rim_a, rim_b;
-  MiSample rsa, rsb;
+  RimScratch rim;
   const int levels = static_cast<int>(o.smoothing_px.size());
   constexpr int kWindow = 20;
   constexpr double kBeta2 = 0.9;
@@ -87,10 +86,7 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
     ParzenKernel rim_kernel;
     if (rim_image) {
       rim_image->SetSmoothing(RimSmoothing(sigma, o), false);
-      rim_a.Clear();
-      DrawRimPairs(pool, pose, k, o, rim_offset, 2 * o.silhouette_pairs, rng, rim_a);
-      BuildRimSample(*rim_image, k, rim_a, pose, 0, nullptr, rsa);
-      rim_kernel = RimKernel(rsa, o);
+      rim_kernel = RimLevelKernel(pool, *rim_image, k, pose, o, rim_offset, o.silhouette_pairs, rng, rim);
     }
     const Pose3 level_ref = pose;
     const Vec3 ref_centre = pose * pool.centre();
@@ -115,20 +111,9 @@ AlignResult AlignFrameParzen(const SurfacePool& pool, AlignImage& image, const I
       BuildSample(view, ia, pose, o, 6, &jac, sa);
       BuildSample(view, ib, pose, o, 6, &jac, sb);
       ParzenMutualInformation(sa, sb, kernel, &g);
-      // Every silhouette_every-th step, weighted up to match: the term's mean pull at a fraction
-      // of its cost (its pairs take ray casts and a second Parzen estimate).
-      if (rim_image && it % o.silhouette_every == 0) {
-        rim_a.Clear();
-        rim_b.Clear();
-        DrawRimPairs(pool, pose, k, o, rim_offset, o.silhouette_pairs, rng, rim_a);
-        DrawRimPairs(pool, pose, k, o, rim_offset, o.silhouette_pairs, rng, rim_b);
-        if (rim_a.points.size() >= 16 && rim_b.points.size() >= 16) {
-          BuildRimSample(*rim_image, k, rim_a, pose, 6, &jac, rsa);
-          BuildRimSample(*rim_image, k, rim_b, pose, 6, &jac, rsb);
-          ParzenMutualInformation(rsa, rsb, rim_kernel, &g_rim);
-          g += o.silhouette_weight * o.silhouette_every * g_rim;
-        }
-      }
+      if (rim_image && RimGradient(pool, *rim_image, k, pose, o, rim_offset, o.silhouette_pairs, 6, jac, rim_kernel,
+                                   rng, rim, g_rim))
+        g += o.silhouette_weight * g_rim;
       ++res.iterations;
       // T <- T + lambda dI/dT; lambda follows the schedule and is divided by the running RMS of
       // the gradient so that it is in pixels whatever the kernel widths make |dI/dT|.

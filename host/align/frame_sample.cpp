@@ -29,7 +29,6 @@ void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3
   out.v.reserve(idx.size() * dv);
   const Mat3 r = cam_from_world.linear();
   Eigen::Matrix<double, 3, Eigen::Dynamic> dp(3, std::max(params, 1));
-  float v[3], gx[3], gy[3];
   const bool shading = o.light_shading && view.light;
   const Vec3 eye = cam_from_world.inverse().translation();
   const double light_d2 = view.light ? view.light->squaredNorm() : 1.0;
@@ -48,15 +47,23 @@ void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3
       out.u.push_back(static_cast<float>(
           PredictedShading(s, view.pool->has_reflectance(), *view.light, light_d2, eye, o, shadowed)));
     }
-    const Eigen::Vector2d px = view.k.Project(pc);
-    view.image->Sample(px.x(), px.y(), v, jac ? gx : nullptr, jac ? gy : nullptr);
-    for (int c = 0; c < dv; ++c) out.v.push_back(v[c]);
-    if (!jac) continue;
-    (*jac)(pw, pc, dp);
-    const Eigen::Matrix<double, 2, Eigen::Dynamic> jpx = ProjectionJacobian(pc, view.k) * dp;
-    for (int c = 0; c < dv; ++c)
-      for (int k = 0; k < params; ++k) out.dv_dp.push_back(static_cast<float>(gx[c] * jpx(0, k) + gy[c] * jpx(1, k)));
+    AppendImageProperty(*view.image, view.k, pw, pc, params, jac, dp, out);
   }
+}
+
+void AppendImageProperty(const AlignImage& image, const Intrinsics& k, const Vec3& p_world, const Vec3& p_cam,
+                         int params, const PointJacobian* jac, Eigen::Matrix<double, 3, Eigen::Dynamic>& dp,
+                         MiSample& out) {
+  const int dv = image.channels();
+  float v[3], gx[3], gy[3];
+  const Eigen::Vector2d px = k.Project(p_cam);
+  image.Sample(px.x(), px.y(), v, jac ? gx : nullptr, jac ? gy : nullptr);
+  for (int c = 0; c < dv; ++c) out.v.push_back(v[c]);
+  if (!jac) return;
+  (*jac)(p_world, p_cam, dp);
+  const Eigen::Matrix<double, 2, Eigen::Dynamic> jpx = ProjectionJacobian(p_cam, k) * dp;
+  for (int c = 0; c < dv; ++c)
+    for (int q = 0; q < params; ++q) out.dv_dp.push_back(static_cast<float>(gx[c] * jpx(0, q) + gy[c] * jpx(1, q)));
 }
 
 double SpreadOf(const std::vector<float>& x, int stride, int at, int m) {

@@ -44,6 +44,12 @@ using PointJacobian =
 // The model properties' dimensions; the light's shading counts only when the light is known.
 int ModelDims(const AlignOptions& o, bool light_known = false);
 
+// Appends v (the image at the projection of p_cam) and, with `jac`, dv/dtheta for one point:
+// the image side every sample shares. `dp` is scratch of 3 x max(params, 1).
+void AppendImageProperty(const AlignImage& image, const Intrinsics& k, const Vec3& p_world, const Vec3& p_cam,
+                         int params, const PointJacobian* jac, Eigen::Matrix<double, 3, Eigen::Dynamic>& dp,
+                         MiSample& out);
+
 // Fills `out` for the points `idx` at `cam_from_world`; dv_dp only when `jac` is given.
 void BuildSample(const FrameView& view, const std::vector<int>& idx, const Pose3& cam_from_world,
                  const AlignOptions& o, int params, const PointJacobian* jac, MiSample& out);

@@ -74,8 +74,7 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
   if (o.UseSilhouette())
     for (const RigFrame& fr : frames) rim_images.push_back(fr.image->MaskImage(o.silhouette_level));
   const int rim_pairs = std::max(8, o.rig_samples / 2);
-  RimSample rim_a, rim_b;
-  MiSample rsa, rsb;
+  RimScratch rim;
   for (std::size_t l = 0; l < o.smoothing_px.size(); ++l) {
     const double sigma = o.smoothing_px[l], scale = std::max(sigma, 1.0);
     const double rim_offset = RimOffset(sigma, o);
@@ -86,10 +85,8 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
       kernels[f] = ViewKernel({&pool, frames[f].image, frames[f].k, UsedLight(o, &light)}, st.CamFromWorld(f), o, 200, rng);
       if (rim_images.empty() || rim_images[f].width() == 0) continue;
       rim_images[f].SetSmoothing(RimSmoothing(sigma, o), false);
-      rim_a.Clear();
-      DrawRimPairs(pool, st.CamFromWorld(f), frames[f].k, o, rim_offset, 2 * rim_pairs, rng, rim_a);
-      BuildRimSample(rim_images[f], frames[f].k, rim_a, st.CamFromWorld(f), 0, nullptr, rsa);
-      rim_kernels[f] = RimKernel(rsa, o);
+      rim_kernels[f] =
+          RimLevelKernel(pool, rim_images[f], frames[f].k, st.CamFromWorld(f), o, rim_offset, rim_pairs, rng, rim);
     }
     const RigState ref = st;
     const Vec3 ref_centre = ref.cam_from_table * AxisCentre(pool, ref);
@@ -134,18 +131,10 @@ RigState AlignRigParzen(const SurfacePool& pool, const std::vector<RigFrame>& fr
         BuildSample(view, ia, pose, o, np, &jac, sa);
         BuildSample(view, ib, pose, o, np, &jac, sb);
         ParzenMutualInformation(sa, sb, kernels[f], &g);
-        if (!rim_images.empty() && rim_images[f].width() > 0) {
-          rim_a.Clear();
-          rim_b.Clear();
-          DrawRimPairs(pool, pose, frames[f].k, o, rim_offset, rim_pairs, rng, rim_a);
-          DrawRimPairs(pool, pose, frames[f].k, o, rim_offset, rim_pairs, rng, rim_b);
-          if (rim_a.points.size() >= 16 && rim_b.points.size() >= 16) {
-            BuildRimSample(rim_images[f], frames[f].k, rim_a, pose, np, &jac, rsa);
-            BuildRimSample(rim_images[f], frames[f].k, rim_b, pose, np, &jac, rsb);
-            ParzenMutualInformation(rsa, rsb, rim_kernels[f], &g_rim);
-            g += o.silhouette_weight * g_rim;
-          }
-        }
+        if (!rim_images.empty() && rim_images[f].width() > 0 &&
+            RimGradient(pool, rim_images[f], frames[f].k, pose, o, rim_offset, rim_pairs, np, jac, rim_kernels[f], rng,
+                        rim, g_rim))
+          g += o.silhouette_weight * g_rim;
         gsum += g.head(ng);
         if (o.rig_angles) ga[f] = g[ng];
       }

@@ -61,26 +61,14 @@ void DrawRimPairs(const SurfacePool& pool, const Pose3& cam_from_world, const In
 
 void BuildRimSample(const AlignImage& image, const Intrinsics& k, const RimSample& rim, const Pose3& cam_from_world,
                     int params, const PointJacobian* jac, MiSample& out) {
-  const int dv = image.channels();
   out.du = 1;
-  out.dv = dv;
+  out.dv = image.channels();
   out.params = jac ? params : 0;
   out.Clear();
   Eigen::Matrix<double, 3, Eigen::Dynamic> dp(3, std::max(params, 1));
-  float v[3], gx[3], gy[3];
   for (std::size_t i = 0; i < rim.points.size(); ++i) {
-    const Vec3& pw = rim.points[i];
-    const Vec3 pc = cam_from_world * pw;
     out.u.push_back(rim.labels[i]);
-    const Eigen::Vector2d px = k.Project(pc);
-    image.Sample(px.x(), px.y(), v, jac ? gx : nullptr, jac ? gy : nullptr);
-    for (int c = 0; c < dv; ++c) out.v.push_back(v[c]);
-    if (!jac) continue;
-    (*jac)(pw, pc, dp);
-    const Eigen::Matrix<double, 2, Eigen::Dynamic> jpx = ProjectionJacobian(pc, k) * dp;
-    for (int c = 0; c < dv; ++c)
-      for (int q = 0; q < params; ++q)
-        out.dv_dp.push_back(static_cast<float>(gx[c] * jpx(0, q) + gy[c] * jpx(1, q)));
+    AppendImageProperty(image, k, rim.points[i], cam_from_world * rim.points[i], params, jac, dp, out);
   }
 }
 
@@ -93,6 +81,29 @@ ParzenKernel RimKernel(const MiSample& s, const AlignOptions& o) {
     kernel.inv_var_v.push_back(1.0 / (w * w));
   }
   return kernel;
+}
+
+ParzenKernel RimLevelKernel(const SurfacePool& pool, const AlignImage& image, const Intrinsics& k,
+                            const Pose3& cam_from_world, const AlignOptions& o, double offset_px, int pairs,
+                            std::mt19937_64& rng, RimScratch& s) {
+  s.a.Clear();
+  DrawRimPairs(pool, cam_from_world, k, o, offset_px, 2 * pairs, rng, s.a);
+  BuildRimSample(image, k, s.a, cam_from_world, 0, nullptr, s.sa);
+  return RimKernel(s.sa, o);
+}
+
+bool RimGradient(const SurfacePool& pool, const AlignImage& image, const Intrinsics& k, const Pose3& cam_from_world,
+                 const AlignOptions& o, double offset_px, int pairs, int params, const PointJacobian& jac,
+                 const ParzenKernel& kernel, std::mt19937_64& rng, RimScratch& s, Eigen::VectorXd& grad) {
+  s.a.Clear();
+  s.b.Clear();
+  DrawRimPairs(pool, cam_from_world, k, o, offset_px, pairs, rng, s.a);
+  DrawRimPairs(pool, cam_from_world, k, o, offset_px, pairs, rng, s.b);
+  if (s.a.points.size() < 16 || s.b.points.size() < 16) return false;
+  BuildRimSample(image, k, s.a, cam_from_world, params, &jac, s.sa);
+  BuildRimSample(image, k, s.b, cam_from_world, params, &jac, s.sb);
+  ParzenMutualInformation(s.sa, s.sb, kernel, &grad);
+  return true;
 }
 
 }  // namespace er

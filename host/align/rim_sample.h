@@ -39,6 +39,23 @@ void BuildRimSample(const AlignImage& image, const Intrinsics& k, const RimSampl
 // sample's own spread (o.kernel_v of it).
 ParzenKernel RimKernel(const MiSample& s, const AlignOptions& o);
 
+// Reused buffers of the term's samples.
+struct RimScratch {
+  RimSample a, b;
+  MiSample sa, sb;
+};
+
+// The kernel a level uses: RimKernel of 2 * `pairs` pairs drawn at the level's start pose.
+ParzenKernel RimLevelKernel(const SurfacePool& pool, const AlignImage& image, const Intrinsics& k,
+                            const Pose3& cam_from_world, const AlignOptions& o, double offset_px, int pairs,
+                            std::mt19937_64& rng, RimScratch& s);
+
+// One step's dMI/dtheta of the term (samples A and B of `pairs` pairs each, redrawn at the pose);
+// false (grad untouched) when fewer than 8 pairs could be drawn for either.
+bool RimGradient(const SurfacePool& pool, const AlignImage& image, const Intrinsics& k, const Pose3& cam_from_world,
+                 const AlignOptions& o, double offset_px, int pairs, int params, const PointJacobian& jac,
+                 const ParzenKernel& kernel, std::mt19937_64& rng, RimScratch& s, Eigen::VectorXd& grad);
+
 // The offset (pixels) and the smoothing of the rim's image at a level of smoothing sigma: the
 // outline is blurred (unlike AlignImage's sharp silhouette) so that its pull reaches a few sigma.
 double RimSmoothing(double sigma_px, const AlignOptions& o);

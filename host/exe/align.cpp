@@ -88,9 +88,6 @@ void AddAlignCliOptions(CLI::App& app, AlignOptions& o, std::string& mode, std::
                  "object above this level 0..1 for the silhouette term (negative: the data set's "
                  "$.import.object_level, as etex import middlebury writes, else --background's)")
       ->capture_default_str();
-  app.add_option("--silhouette-every", o.silhouette_every, "frame mode: the silhouette term every this many steps")
-      ->check(CLI::Range(1, 16))
-      ->capture_default_str();
   app.add_option("--silhouette-pairs", o.silhouette_pairs, "in/out pairs per sample (A and B each)")
       ->check(CLI::Range(8, 20000))
       ->capture_default_str();
