@@ -34,8 +34,8 @@ int RunCompress(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--quant", quant, "storage of V and G: f32 | f32z | q16 | q8")->capture_default_str();
   // On the default simulated capture (GT mesh and poses, q8, format v3): 0.3 gives 8.0 MB at 1.437
-  // error per pixel, 0.6 gives 6.4 MB at 1.544 and 1.0 gives 5.3 MB at 1.780 (float32: 1.391). 0.6 is
-  // the largest of them within issue 3's 1.6 (docs/cells.md, "Model size").
+  // error per pixel, 0.6 gives 6.0 MB at 1.549 and 1.0 gives 5.3 MB at 1.780 (float32: 1.391). 0.6
+  // leaves a margin below issue 3's 1.6 (0.7: 1.597; docs/cells.md, "Model size").
   o.write.quant_error = 0.6;
   app.add_option("--quant-error", o.write.quant_error,
                  "q8/q16: RMS error per value (0..255) quantising V and G may add; coarser steps for "

@@ -59,7 +59,9 @@ void AddTable(HtmlPage& page, const nlohmann::json& metrics, nlohmann::json& sum
               "PSNR (dB)"},
              rows, 0);
   page.Paragraph("Compression ratio: sum 3MN / sum k(M + 3N) over cells (the paper's Eq. 14, inverted). "
-                 "Essential ratio: raw cell bytes at 8 bits per value / bytes of the model file. Error per "
+                 "Essential ratio: raw cell bytes (the cell images as 24-bit RGB, sum 3MN bytes, the same raw as "
+                 "Eq. 14's) / bytes of the model file; over the 4:1:1 YCrCb rows instead (sum MD bytes) it is " +
+                 FmtJ(metrics, "essential_ratio_subsampled", 2, ":1") + ". Error per "
                  "pixel: mean |synthesised - real| (0-255) over object pixels and RGB at the captured poses, "
                  "synthesised from the model file as stored; PSNR over the same pixels. The paper stored "
                  "float32 at T = 0.999 and gave no PSNR.");

@@ -35,14 +35,21 @@ struct LightTotals {
     j["avg_dims"] = cells ? k_sum / static_cast<double>(cells) : 0.0;
     j["max_dims"] = k_max;
     j["compression_ratio"] = stored3n > 0 ? raw3n / stored3n : 0.0;
-    j["essential_ratio"] = bytes > 0 ? raw_values / bytes : 0.0;
+    // The raw of Eq. 14's numerator at one byte a value: the cell images as 24-bit RGB, 3N values
+    // a pose. The paper puts the gap between the two ratios down to data types alone, and the raw
+    // must not depend on how it is compressed (4:1:1 is part of the compression, as in the paper).
+    j["essential_ratio"] = bytes > 0 ? raw3n / bytes : 0.0;
+    // The same bytes against the rows as the eigenspaces see them (YCrCb 4:1:1, D values a pose):
+    // what essential_ratio meant up to session 6.
+    j["essential_ratio_subsampled"] = bytes > 0 ? raw_values / bytes : 0.0;
     j["cell_error_per_value"] = values > 0 ? abs_cells / values : 0.0;
   }
   nlohmann::json ToJson(bool evaluated) const {
     nlohmann::json j{{"light_id", light_id}, {"cells", cells}, {"poses", poses}};
     PutRatios(j, model_bytes);
     j["model_bytes"] = model_bytes;  // this light's cells encoded alone
-    j["raw_cell_bytes"] = raw_values;
+    j["raw_cell_bytes"] = raw3n;              // sum 3MN: RGB cell images, one byte a value
+    j["subsampled_cell_bytes"] = raw_values;  // sum M*D: the YCrCb rows as decomposed
     j["seconds"] = seconds;          // cells and eigenspaces of this light (not the evaluation)
     j["error_per_pixel"] = evaluated ? nlohmann::json(error_per_pixel) : nlohmann::json(nullptr);
     j["psnr_db"] = evaluated ? nlohmann::json(psnr_db) : nlohmann::json(nullptr);
@@ -215,7 +222,8 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
   j["poses"] = frames.size();
   all.PutRatios(j, model_bytes);
   j["model_bytes"] = model_bytes;
-  j["raw_cell_bytes"] = stats.values;
+  j["raw_cell_bytes"] = all.raw3n;
+  j["subsampled_cell_bytes"] = stats.values;
   j["triangles"] = stats.triangles;
   j["rows"] = stats.rows;
   j["rows_partial"] = stats.rows_partial;

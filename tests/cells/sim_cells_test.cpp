@@ -94,8 +94,10 @@ TEST(SimCells, RowsOnlyWhereTheTriangleFacesTheCamera) {
 }
 
 nlohmann::json Compress(const test::SimCapture& c, const std::string& out, double T, const std::string& quant,
-                        CellSizeMode mode = CellSizeMode::kFixed, double texel_px = 1.0) {
+                        CellSizeMode mode = CellSizeMode::kFixed, double texel_px = 1.0,
+                        ChromaLayout chroma = ChromaLayout::k411) {
   CompressJobOptions o;
+  o.cells.chroma = chroma;
   o.cells.texel_px = texel_px;
   o.out = out;
   o.compress.eigen.eigenratio = T;
@@ -159,6 +161,28 @@ TEST(SimCompress, JsonHasEveryKey) {
   EXPECT_GT(j["cells"].get<int>(), 1000);
   EXPECT_GT(j["compression_ratio"].get<double>(), 1.0);
   EXPECT_GT(j["peak_rss_mb"].get<double>(), 0.0);
+}
+
+// essential_ratio's raw is the cell images as 24-bit RGB (sum 3MN, Eq. 14's numerator): the same
+// input whatever the chroma layout, so 4:1:1 counts as compression. The subsampled figure is
+// over the rows as decomposed, which 4:1:1 makes smaller.
+TEST(SimCompress, EssentialRatioRawIsTheRgbCells) {
+  const test::SimCapture& c = test::SmallSimCapture();
+  test::TempFolder tmp;
+  const nlohmann::json a = Compress(c, tmp.path() + "/a.etex", 0.999, "q8");
+  const nlohmann::json b =
+      Compress(c, tmp.path() + "/b.etex", 0.999, "q8", CellSizeMode::kFixed, 1.0, ChromaLayout::k444);
+  const double side = a["cell_side_max"].get<double>(), n3 = 3.0 * side * (side + 1) / 2;
+  EXPECT_DOUBLE_EQ(a["raw_cell_bytes"].get<double>(), n3 * a["rows"].get<double>());
+  EXPECT_DOUBLE_EQ(a["raw_cell_bytes"].get<double>(), b["raw_cell_bytes"].get<double>());
+  EXPECT_DOUBLE_EQ(b["subsampled_cell_bytes"].get<double>(), b["raw_cell_bytes"].get<double>());
+  EXPECT_LT(a["subsampled_cell_bytes"].get<double>(), 0.7 * a["raw_cell_bytes"].get<double>());
+  for (const nlohmann::json* j : {&a, &b}) {
+    const double bytes = (*j)["model_bytes"].get<double>();
+    EXPECT_DOUBLE_EQ((*j)["essential_ratio"].get<double>(), (*j)["raw_cell_bytes"].get<double>() / bytes);
+    EXPECT_DOUBLE_EQ((*j)["essential_ratio_subsampled"].get<double>(),
+                     (*j)["subsampled_cell_bytes"].get<double>() / bytes);
+  }
 }
 
 // The etex binary end to end on the capture written as a dataset folder.
