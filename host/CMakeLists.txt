@@ -14,6 +14,10 @@ find_package(Open3D REQUIRED)
 # Global, so targets outside host/ (tests) that link er_host_reconstruct see it too.
 set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)
 target_link_libraries(er_host_reconstruct PRIVATE Open3D::Open3D)
+# omp_set_num_threads for the deterministic mode (host/reconstruct/omp_limit.h): the same libgomp
+# Open3D runs its loops on.
+find_package(OpenMP REQUIRED)
+target_link_libraries(er_host_reconstruct PRIVATE OpenMP::OpenMP_CXX)
 target_link_libraries(er_host_hull PRIVATE er_raycast Open3D::Open3D opencv_core opencv_imgproc)
 # Mesh simplification for the appearance model (host/cells/mesh_simplify.cpp).
 target_link_libraries(er_host_cells PRIVATE Open3D::Open3D)

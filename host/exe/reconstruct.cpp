@@ -31,11 +31,17 @@ int RunReconstruct(int argc, char** argv) {
   app.add_option("--truth", truth,
                  "score the mesh against this reference mesh (same frame, e.g. "
                  "DATASET/ground_truth/mesh.ply): adds \"truth\" to the report");
-  app.add_option("--threads", o.surface.threads, "worker threads (0: all cores)")
+  app.add_option("--threads", o.surface.threads, "worker threads of the multi-view ICP, and with --nondeterministic of Poisson (0: all cores)")
       ->capture_default_str();
+  bool nondeterministic = false;
+  app.add_flag("--nondeterministic", nondeterministic,
+               "let Open3D's ICP and Poisson solver use every core too: faster on many cores, but the "
+               "mesh can differ by a few triangles from run to run (default: one thread there, the "
+               "same mesh every run)");
   if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   if (out.empty()) out = dataset + "/etex";
   o.registration.multiview.threads = o.surface.threads;
+  o.deterministic = !nondeterministic;
 
   Dataset d;
   if (Status s = OpenDataset(dataset, d, true); !s.ok()) {

@@ -5,6 +5,7 @@
 #include "common/atomic_file.h"
 #include "common/geometry.h"
 #include "common/log.h"
+#include "host/reconstruct/omp_limit.h"
 
 namespace er {
 
@@ -51,9 +52,12 @@ ReconstructResult ReconstructClouds(const std::vector<ScanCloud>& clouds,
   ReconstructResult out;
   for (const ScanCloud& c : clouds) out.scan_points.push_back(c.points.size());
   out.scan_seconds = scan_seconds;
+  const OmpThreadLimit omp_limit(o.deterministic ? 1 : 0);
+  SurfaceOptions surface = o.surface;
+  if (o.deterministic) surface.threads = 1;
   out.registration = RegisterScans(clouds, angles_deg, o.registration);
   log->info("registration: {:.2f} s", out.registration.seconds);
-  out.mesh = BuildSurface(clouds, out.registration.world_from_scan, o.surface, &out.surface);
+  out.mesh = BuildSurface(clouds, out.registration.world_from_scan, surface, &out.surface);
   log->info("surface: {} triangles, {:.2f} s", out.mesh.faces.size(), out.surface.seconds);
   out.seconds = scan_seconds +
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -22,6 +22,11 @@ struct ReconstructOptions {
   RegistrationOptions registration;
   // Poisson, trim, decimation, attributes.
   SurfaceOptions surface;
+  // The same scans give the same mesh on every run. Open3D's OpenMP sums (pairwise ICP, pose
+  // graph) and Poisson's parallel solver add in timing-dependent order; the last-bit differences
+  // moved the demo's mesh between 29 800 and 29 860 triangles. On, those run on one thread (the
+  // multi-view ICP's own threads add in a fixed order and keep `threads`).
+  bool deterministic = true;
 
   Status Check() const;
 };

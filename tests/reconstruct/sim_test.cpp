@@ -104,6 +104,17 @@ TEST(SimReconstructTest, MeshFromASmallCaptureIsWithinTolerance) {
   EXPECT_FALSE(r.mesh.normals.empty());
   EXPECT_FALSE(r.mesh.reflectance.empty());  // the sim scanner returns reflectance
   EXPECT_TRUE(r.surface.edge_manifold);
+
+  // The same scans give the same mesh, bit for bit (ReconstructOptions::deterministic).
+  ReconstructResult again = ReconstructClouds(in.clouds, in.angles_deg, o, in.seconds);
+  ToDatasetWorld(in, again);
+  ASSERT_EQ(again.mesh.faces.size(), r.mesh.faces.size());
+  ASSERT_EQ(again.mesh.vertices.size(), r.mesh.vertices.size());
+  EXPECT_TRUE(again.mesh.faces == r.mesh.faces);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < r.mesh.vertices.size(); ++i)
+    moved += again.mesh.vertices[i] != r.mesh.vertices[i] ? 1 : 0;
+  EXPECT_EQ(moved, 0u);
 }
 
 }  // namespace
