@@ -7,8 +7,9 @@
 //     as OUT_DIR/mask/%06d.png, and prints {"frames", "width", "height", "object_pixels"}.
 //   bench_baselines jpeg OUT_DIR Q1,Q2,...   JPEG (OpenCV, 4:2:0) of every crop at each quality:
 //     prints [{"quality", "bytes", "psnr_db"}] with PSNR over the mask pixels (RGB).
-//   bench_baselines psnr OUT_DIR DECODED_DIR  PSNR over the mask pixels of decoded frames
-//     (%06d.png, same order) against the crops: prints {"psnr_db"}.
+//   bench_baselines psnr OUT_DIR DECODED_DIR [EXT]  PSNR over the mask pixels of decoded frames
+//     (%06d.EXT counted from 1 as ffmpeg does, EXT png by default; jpg files are decoded here by
+//     OpenCV's libjpeg) against the crops: prints {"psnr_db"}.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -33,9 +34,9 @@ std::vector<fs::path> Pngs(const fs::path& dir) {
   return v;
 }
 
-std::string Name(std::size_t i) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%06zu.png", i);
+std::string Name(std::size_t i, const char* ext = "png") {
+  char b[48];
+  std::snprintf(b, sizeof b, "%06zu.%s", i, ext);
   return b;
 }
 
@@ -128,11 +129,11 @@ int Jpeg(const fs::path& out, const std::string& qualities) {
   return 0;
 }
 
-int PsnrOf(const fs::path& out, const fs::path& decoded) {
+int PsnrOf(const fs::path& out, const fs::path& decoded, const char* ext) {
   const auto crops = Pngs(out / "crop");
   Psnr p;
   for (std::size_t i = 0; i < crops.size(); ++i) {
-    const cv::Mat d = cv::imread((decoded / Name(i + 1)).string(), cv::IMREAD_COLOR);  // ffmpeg counts from 1
+    const cv::Mat d = cv::imread((decoded / Name(i + 1, ext)).string(), cv::IMREAD_COLOR);  // ffmpeg counts from 1
     if (d.empty()) {
       std::fprintf(stderr, "bench_baselines: missing decoded frame %zu\n", i + 1);
       return 1;
@@ -150,7 +151,15 @@ int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "";
   if (mode == "crop" && (argc == 4 || argc == 5)) return Crop(argv[2], argv[3], argc == 5 ? argv[4] : nullptr);
   if (mode == "jpeg" && argc == 4) return Jpeg(argv[2], argv[3]);
-  if (mode == "psnr" && argc == 4) return PsnrOf(argv[2], argv[3]);
-  std::fprintf(stderr, "usage: bench_baselines crop FRAMES_DIR OUT_DIR [SYNTH_DIR] | jpeg OUT_DIR Q,.. | psnr OUT_DIR DECODED_DIR\n");
+  if (mode == "psnr" && (argc == 4 || argc == 5)) {
+    const std::string ext = argc == 5 ? argv[4] : "png";
+    if (ext != "png" && ext != "jpg") {
+      std::fprintf(stderr, "bench_baselines psnr: extension '%s': expected png or jpg\n", ext.c_str());
+      return 2;
+    }
+    return PsnrOf(argv[2], argv[3], ext.c_str());
+  }
+  std::fprintf(stderr, "usage: bench_baselines crop FRAMES_DIR OUT_DIR [SYNTH_DIR] | jpeg OUT_DIR Q,.. | psnr OUT_DIR "
+                       "DECODED_DIR [png|jpg]\n");
   return 2;
 }
