@@ -43,6 +43,17 @@ bool ParseNumber(const std::string& s, double& out) {
   return true;
 }
 
+// A coordinate as GRBL prints it (report.c, N_DECIMAL_COORDVALUE_MM / _INCH): sign, digits, a
+// point and exactly 3 (mm) or 4 (inch) decimals. A dropped '.' or decimal on the wire ("120000"
+// for "120.000") would otherwise parse as a valid, far-off position.
+bool ParseCoordinate(const std::string& s, double& out) {
+  const std::size_t dot = s.find('.');
+  if (dot == std::string::npos) return false;
+  const std::size_t decimals = s.size() - dot - 1;
+  if (decimals != 3 && decimals != 4) return false;
+  return ParseNumber(s, out);
+}
+
 bool ParseInt(const std::string& s, int& out) {
   if (s.empty() || s.size() > 4) return false;
   for (char c : s)
@@ -51,11 +62,12 @@ bool ParseInt(const std::string& s, int& out) {
   return true;
 }
 
-bool ParseNumbers(const std::string& s, std::vector<double>& out, std::size_t min_count) {
+bool ParseNumbers(const std::string& s, std::vector<double>& out, std::size_t min_count,
+                  bool coordinates = false) {
   out.clear();
   for (const std::string& part : Split(s, ',')) {
     double v = 0;
-    if (!ParseNumber(part, v)) return false;
+    if (!(coordinates ? ParseCoordinate(part, v) : ParseNumber(part, v))) return false;
     out.push_back(v);
   }
   return out.size() >= min_count && out.size() <= 6;
@@ -90,11 +102,11 @@ std::optional<StatusReport> ParseStatus(const std::string& text) {
     if (!IsKey(key)) return std::nullopt;
     std::vector<double> nums;
     if (key == "MPos") {
-      if (!ParseNumbers(value, r.mpos, 3)) return std::nullopt;
+      if (!ParseNumbers(value, r.mpos, 3, true)) return std::nullopt;
     } else if (key == "WPos") {
-      if (!ParseNumbers(value, r.wpos, 3)) return std::nullopt;
+      if (!ParseNumbers(value, r.wpos, 3, true)) return std::nullopt;
     } else if (key == "WCO") {
-      if (!ParseNumbers(value, r.wco, 3)) return std::nullopt;
+      if (!ParseNumbers(value, r.wco, 3, true)) return std::nullopt;
     } else if (key == "FS" || key == "F" || key == "Bf" || key == "Ov" || key == "Ln") {
       if (!ParseNumbers(value, nums, 1)) return std::nullopt;
     }
@@ -109,7 +121,7 @@ std::optional<std::pair<std::string, std::vector<double>>> ParseOffset(const std
   const std::size_t colon = body.find(':');
   if (colon == std::string::npos) return std::nullopt;
   std::vector<double> nums;
-  if (!ParseNumbers(body.substr(colon + 1), nums, 1)) return std::nullopt;
+  if (!ParseNumbers(body.substr(colon + 1), nums, 1, true)) return std::nullopt;
   return std::make_pair(body.substr(0, colon), nums);
 }
 

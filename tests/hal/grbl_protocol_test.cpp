@@ -49,6 +49,15 @@ TEST(GrblProtocol, StatusReportsParseStrictly) {
                           "<Idle|MPos:1,2,3|WPos:1,2,3>", "<Idle|MP#s:1,2,3>", "<Idle|MPos1,2,3>",
                           "<Idle|MPos:1.000,2.000,3.000|FS:0,$>", "<Idle:x|MPos:1,2,3>"})
     EXPECT_FALSE(ParseStatus(bad)) << bad;
+  // A coordinate lost its point or a decimal on the wire: GRBL always prints 3 (mm) or 4 (inch)
+  // decimals, so these are damage, not a table at 120000 (seen with the sim's byte loss).
+  for (const char* bad : {"<Idle|MPos:120000,0.000,0.000|FS:0,0>", "<Idle|MPos:120.00,0.000,0.000|FS:0,0>",
+                          "<Idle|MPos:120.000,0.000,0000|FS:0,0>", "<Idle|MPos:1.000,2.000,3.000|WCO:0.000,0000,0.000>",
+                          "<Idle|WPos:12.34567,0.000,0.000>"})
+    EXPECT_FALSE(ParseStatus(bad)) << bad;
+  auto inch = ParseStatus("<Idle|MPos:4.7244,0.0000,-0.5000|FS:0,0>");
+  ASSERT_TRUE(inch);
+  EXPECT_DOUBLE_EQ(inch->mpos[0], 4.7244);
 }
 
 TEST(GrblProtocol, OffsetsAndMeanings) {
@@ -57,6 +66,7 @@ TEST(GrblProtocol, OffsetsAndMeanings) {
   EXPECT_EQ(o->first, "G54");
   EXPECT_DOUBLE_EQ(o->second[2], -2.0);
   EXPECT_FALSE(ParseOffset("[G54:5.0q0,0.000]"));
+  EXPECT_FALSE(ParseOffset("[G54:5000,0.000,-2.000]"));  // a dropped point
   EXPECT_NE(AlarmMeaning(1).find("hard limit"), std::string::npos);
   EXPECT_NE(AlarmMeaning(9).find("homing"), std::string::npos);
   EXPECT_NE(ErrorMeaning(9).find("alarm"), std::string::npos);
