@@ -42,14 +42,14 @@ struct LightTotals {
     // The same bytes against the rows as the eigenspaces see them (YCrCb 4:1:1, D values a pose):
     // what essential_ratio meant up to session 6.
     j["essential_ratio_subsampled"] = bytes > 0 ? raw_values / bytes : 0.0;
+    j["raw_cell_bytes"] = raw3n;              // sum 3MN: RGB cell images, one byte a value
+    j["subsampled_cell_bytes"] = raw_values;  // sum M*D: the YCrCb rows as decomposed
     j["cell_error_per_value"] = values > 0 ? abs_cells / values : 0.0;
   }
   nlohmann::json ToJson(bool evaluated) const {
     nlohmann::json j{{"light_id", light_id}, {"cells", cells}, {"poses", poses}};
     PutRatios(j, model_bytes);
     j["model_bytes"] = model_bytes;  // this light's cells encoded alone
-    j["raw_cell_bytes"] = raw3n;              // sum 3MN: RGB cell images, one byte a value
-    j["subsampled_cell_bytes"] = raw_values;  // sum M*D: the YCrCb rows as decomposed
     j["seconds"] = seconds;          // cells and eigenspaces of this light (not the evaluation)
     j["error_per_pixel"] = evaluated ? nlohmann::json(error_per_pixel) : nlohmann::json(nullptr);
     j["psnr_db"] = evaluated ? nlohmann::json(psnr_db) : nlohmann::json(nullptr);
@@ -222,8 +222,6 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
   j["poses"] = frames.size();
   all.PutRatios(j, model_bytes);
   j["model_bytes"] = model_bytes;
-  j["raw_cell_bytes"] = all.raw3n;
-  j["subsampled_cell_bytes"] = stats.values;
   j["triangles"] = stats.triangles;
   j["rows"] = stats.rows;
   j["rows_partial"] = stats.rows_partial;
