@@ -20,7 +20,7 @@ struct HullOptions {
   std::string poses;              // poses file; empty: DefaultPosesPath(dataset)
   SilhouetteOptions silhouette;   // threshold and morphology
   // 256: a voxel of the dino's box is then about 2 px in its images (128: 5 px, and the outline's
-  // error with it); 15 s and 1.45 GB peak on this machine (128: 4 s, 0.32 GB).
+  // error with it); 10 s and 0.68 GB peak on this machine (128: 2.4 s, 0.22 GB).
   int voxels = 256;               // grid voxels per side of the (cubic) fine grid
   double margin_voxels = 2;       // empty voxels kept around the coarse hull's box
   double truncation_voxels = 3;   // distances clamped to this many voxels

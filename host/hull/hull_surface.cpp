@@ -1,10 +1,12 @@
 #include "host/hull/hull_surface.h"
 
 #include <algorithm>
+#include <memory>
 
 #include <open3d/geometry/TriangleMesh.h>
-#include <open3d/pipelines/integration/UniformTSDFVolume.h>
 #include <open3d/utility/Logging.h>
+
+#include "host/hull/marching_cubes.h"
 
 namespace er {
 
@@ -44,18 +46,9 @@ double SignedVolume(const Mesh& m) {
 TriMesh HullSurface(const CarveGrid& g, const HullSurfaceOptions& o) {
   ThrowIfError(o.Check());
   open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Warning);
-  float trunc = 0;
-  for (float d : g.sdf) trunc = std::max(trunc, std::abs(d));
-  if (trunc <= 0) throw Error("hull grid holds no distances");
-  open3d::pipelines::integration::UniformTSDFVolume vol(
-      g.n * g.voxel, g.n, trunc, open3d::pipelines::integration::TSDFVolumeColorType::NoColor, g.origin);
-  if (vol.voxels_.size() != g.sdf.size()) throw Error("Open3D's TSDF volume has an unexpected layout");
-  for (std::size_t i = 0; i < g.sdf.size(); ++i) {
-    vol.voxels_[i].tsdf_ = g.sdf[i] / trunc;
-    vol.voxels_[i].weight_ = 1.0f;
-  }
-  std::shared_ptr<Mesh> mesh = vol.ExtractTriangleMesh();
-  if (!mesh || mesh->triangles_.empty()) throw Error("the hull is empty: no voxel is inside every silhouette");
+  IsoSurface iso = MarchingCubes(g);
+  if (iso.triangles.empty()) throw Error("the hull is empty: no voxel is inside every silhouette");
+  auto mesh = std::make_shared<Mesh>(std::move(iso.vertices), std::move(iso.triangles));
   mesh->RemoveDuplicatedVertices();
   mesh->RemoveDegenerateTriangles();
   DropSmallPieces(*mesh, o.min_piece);

@@ -1,7 +1,6 @@
 #pragma once
-// The carved grid's zero level as a triangle mesh: marching cubes (Open3D's, through a
-// UniformTSDFVolume filled with the carved distances), stray pieces dropped, Taubin smoothing,
-// quadric decimation, outward normals.
+// The carved grid's zero level as a triangle mesh: marching cubes (marching_cubes.h), stray pieces
+// dropped, Taubin smoothing, quadric decimation, outward normals.
 #include "common/mesh.h"
 #include "host/hull/carve.h"
 

@@ -101,8 +101,11 @@ TEST_F(ImportTest, StanfordRangeMakesADatasetInfoAcceptsAndReconstructReads) {
   ASSERT_EQ(stored.rows, orig.rows);
   ASSERT_EQ(stored.cols, orig.cols);
   EXPECT_EQ(stored.valid, orig.valid);
-  for (std::size_t i = 0; i < orig.points.size(); ++i)
-    if (orig.valid[i]) ASSERT_TRUE(stored.points[i].isApprox(orig.points[i]));
+  for (std::size_t i = 0; i < orig.points.size(); ++i) {
+    if (orig.valid[i]) {
+      ASSERT_TRUE(stored.points[i].isApprox(orig.points[i]));
+    }
+  }
 
   ReconstructOptions ro;
   const DatasetScans in = LoadDatasetScans(d, ro);
