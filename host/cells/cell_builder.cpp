@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include "common/log.h"
 #include "host/cells/coverage_mask.h"
@@ -156,26 +157,30 @@ std::size_t ImputeMissing(Eigen::MatrixXf& X, const std::vector<std::uint8_t>& m
   return filled;
 }
 
-void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const CellFrame> frames,
-                const FrameLoader& load, const std::vector<int>& sides, const CellOptions& options,
-                const EigenOptions& impute, const CellSink& sink, CellBuildStats& stats) {
-  ThrowIfError(options.Check());
-  const std::size_t F = mesh.faces.size();
-  if (sides.size() != F) throw Error("BuildCells: one side per face expected");
-  auto log = Log("cells");
-  const TriangleSizes sizes = MeasureTriangles(mesh, frames);
-  stats = CellBuildStats{};
-  stats.triangles = F;
-  for (float e : sizes.max_edge_px) stats.max_edge_px = std::max<double>(stats.max_edge_px, e);
-  for (int s : sides) stats.fixed_side = std::max(stats.fixed_side, s);
-  auto layout_of = [&](std::size_t f) { return CellLayout{sides[f], options.chroma}; };
+namespace {
 
-  // Triangle ranges whose rows (upper bound: every facing frame) fit the budget.
+// The cells BuildCellSet streams: one per triangle, or one per chart.
+struct CellSet {
+  std::size_t count = 0;
+  std::function<int(std::size_t)> dims, texels, side;
+  std::function<std::size_t(std::size_t)> facing;  // frames that may give the cell a row (upper bound)
+  std::function<int(std::size_t, const CellFrame&, const RgbImage&, const std::vector<float>*, std::vector<float>&,
+                    std::vector<std::uint8_t>&)>
+      warp;
+};
+
+void BuildCellSet(const CellSet& set, const RayCaster& caster, std::span<const CellFrame> frames,
+                  const FrameLoader& load, const CellOptions& options, const EigenOptions& impute,
+                  const CellSink& sink, CellBuildStats& stats) {
+  auto log = Log("cells");
+  const std::size_t F = set.count;
+
+  // Cell ranges whose rows (upper bound: every facing frame) fit the budget.
   const double budget = options.memory_mb * 1024.0 * 1024.0;
   std::vector<std::size_t> starts{0};
   double bytes = 0;
   for (std::size_t f = 0; f < F; ++f) {
-    const double b = 2.0 * sizes.facing[f] * layout_of(f).dims() + 96.0;
+    const double b = 2.0 * static_cast<double>(set.facing(f)) * set.dims(f) + 96.0;
     if (bytes + b > budget && f > starts.back()) {
       starts.push_back(f);
       bytes = 0;
@@ -191,7 +196,7 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
   for (std::size_t pass = 0; pass + 1 < starts.size(); ++pass) {
     const std::size_t a = starts[pass], b = starts[pass + 1];
     std::vector<CellAccum> acc(b - a);
-    for (std::size_t f = a; f < b; ++f) acc[f - a].data.reserve(static_cast<std::size_t>(sizes.facing[f]) * layout_of(f).dims());
+    for (std::size_t f = a; f < b; ++f) acc[f - a].data.reserve(set.facing(f) * static_cast<std::size_t>(set.dims(f)));
 
     const auto t_warp = Clock::now();
     for (std::size_t fi = 0; fi < frames.size(); ++fi) {
@@ -203,20 +208,18 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
       std::vector<Scratch> scratch(WorkerCount(options.threads));
       ParallelFor(b - a, options.threads, 64, [&](std::size_t k, int w) {
         const std::size_t f = a + k;
-        if (sizes.facing[f] == 0) return;
-        const CellLayout L = layout_of(f);
+        if (set.facing(f) == 0) return;
         Scratch& s = scratch[w];
-        const int vis = WarpTriangle(mesh, caster, static_cast<int>(f), L, frames[fi], image, s.row, s.known,
-                                     coverage.empty() ? nullptr : &coverage);
+        const int vis = set.warp(f, frames[fi], image, coverage.empty() ? nullptr : &coverage, s.row, s.known);
         if (vis < 0) return;
-        const int N = L.texels();
+        const int N = set.texels(f), D = set.dims(f);
         if (vis == 0 || vis < options.min_visible * N) {
           ++dropped;
           return;
         }
         CellAccum& c = acc[k];
         bool missing = false;
-        for (int d = 0; d < L.dims(); ++d) {
+        for (int d = 0; d < D; ++d) {
           if (!s.known[d]) {
             c.data.push_back(kMissing);
             missing = true;
@@ -248,12 +251,11 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
       ParallelFor(ids.size(), options.threads, 16, [&](std::size_t k, int) {
         const std::size_t f = ids[k];
         CellAccum& c = acc[f - a];
-        const CellLayout L = layout_of(f);
-        const int M = static_cast<int>(c.poses.size()), D = L.dims();
+        const int M = static_cast<int>(c.poses.size()), D = set.dims(f), N = set.texels(f);
         CellInput& in = batch[k];
         in.cell_id = static_cast<std::uint32_t>(f);
         in.poses = std::move(c.poses);
-        in.texels = L.texels();
+        in.texels = N;
         in.X.resize(M, D);
         std::vector<std::uint8_t> missing;
         if (c.any_missing) missing.assign(static_cast<std::size_t>(M) * D, 0);
@@ -268,13 +270,13 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
             }
           }
         std::vector<std::uint16_t>().swap(c.data);
-        if (c.any_missing) imputed += ImputeMissing(in.X, missing, L.texels(), options.impute_iters, impute);
+        if (c.any_missing) imputed += ImputeMissing(in.X, missing, N, options.impute_iters, impute);
       });
       for (const CellInput& in : batch) {
         stats.cells += 1;
         stats.rows += in.X.rows();
         stats.values += static_cast<std::size_t>(in.X.rows()) * in.X.cols();
-        side_sum += sides[in.cell_id];
+        side_sum += set.side(in.cell_id);
       }
       stats.texels_imputed += imputed;
       stats.seconds_impute += Since(t_imp);
@@ -282,6 +284,59 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
     }
   }
   if (stats.cells > 0) stats.avg_side = side_sum / static_cast<double>(stats.cells);
+}
+
+}  // namespace
+
+void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const CellFrame> frames,
+                const FrameLoader& load, const std::vector<int>& sides, const CellOptions& options,
+                const EigenOptions& impute, const CellSink& sink, CellBuildStats& stats) {
+  ThrowIfError(options.Check());
+  const std::size_t F = mesh.faces.size();
+  if (sides.size() != F) throw Error("BuildCells: one side per face expected");
+  const TriangleSizes sizes = MeasureTriangles(mesh, frames);
+  stats = CellBuildStats{};
+  stats.triangles = F;
+  for (float e : sizes.max_edge_px) stats.max_edge_px = std::max<double>(stats.max_edge_px, e);
+  for (int s : sides) stats.fixed_side = std::max(stats.fixed_side, s);
+  auto layout_of = [&](std::size_t f) { return CellLayout{sides[f], options.chroma}; };
+  CellSet set;
+  set.count = F;
+  set.dims = [&](std::size_t f) { return layout_of(f).dims(); };
+  set.texels = [&](std::size_t f) { return layout_of(f).texels(); };
+  set.side = [&](std::size_t f) { return sides[f]; };
+  set.facing = [&](std::size_t f) { return static_cast<std::size_t>(sizes.facing[f]); };
+  set.warp = [&](std::size_t f, const CellFrame& frame, const RgbImage& image, const std::vector<float>* coverage,
+                 std::vector<float>& row, std::vector<std::uint8_t>& known) {
+    return WarpTriangle(mesh, caster, static_cast<int>(f), layout_of(f), frame, image, row, known, coverage);
+  };
+  BuildCellSet(set, caster, frames, load, options, impute, sink, stats);
+}
+
+void BuildChartCells(const TriMesh& mesh, const RayCaster& caster, std::span<const CellFrame> frames,
+                     const FrameLoader& load, const ChartAtlas& atlas, const CellOptions& options,
+                     const EigenOptions& impute, const CellSink& sink, CellBuildStats& stats) {
+  ThrowIfError(options.Check());
+  const TriangleSizes sizes = MeasureTriangles(mesh, frames);
+  stats = CellBuildStats{};
+  stats.triangles = mesh.faces.size();
+  for (float e : sizes.max_edge_px) stats.max_edge_px = std::max<double>(stats.max_edge_px, e);
+  std::vector<std::size_t> facing(atlas.charts.size(), 0);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+    if (atlas.chart_of_face[f] >= 0) facing[atlas.chart_of_face[f]] += sizes.facing[f];
+  for (std::size_t& n : facing) n = std::min(n, frames.size());
+  for (const Chart& c : atlas.charts) stats.fixed_side = std::max(stats.fixed_side, std::max(c.w, c.hgt));
+  CellSet set;
+  set.count = atlas.charts.size();
+  set.dims = [&](std::size_t c) { return atlas.charts[c].dims(); };
+  set.texels = [&](std::size_t c) { return static_cast<int>(atlas.charts[c].texels.size()); };
+  set.side = [&](std::size_t c) { return std::max(atlas.charts[c].w, atlas.charts[c].hgt); };
+  set.facing = [&](std::size_t c) { return facing[c]; };
+  set.warp = [&](std::size_t c, const CellFrame& frame, const RgbImage& image, const std::vector<float>* coverage,
+                 std::vector<float>& row, std::vector<std::uint8_t>& known) {
+    return WarpChart(mesh, caster, atlas.charts[c], frame, image, row, known, coverage);
+  };
+  BuildCellSet(set, caster, frames, load, options, impute, sink, stats);
 }
 
 }  // namespace er

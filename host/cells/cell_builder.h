@@ -19,6 +19,7 @@
 #include "common/mesh.h"
 #include "common/raycast/ray_caster.h"
 #include "host/cells/cell_frames.h"
+#include "host/cells/chart_atlas.h"
 #include "host/cells/cell_layout.h"
 #include "host/cells/cell_options.h"
 #include "host/eigen/cell_eigen.h"
@@ -64,6 +65,11 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
                 const FrameLoader& load, const std::vector<int>& sides, const CellOptions& options,
                 const EigenOptions& impute, const CellSink& sink, CellBuildStats& stats);
 
+// The same with one cell per chart of `atlas` (cell_id = chart index).
+void BuildChartCells(const TriMesh& mesh, const RayCaster& caster, std::span<const CellFrame> frames,
+                     const FrameLoader& load, const ChartAtlas& atlas, const CellOptions& options,
+                     const EigenOptions& impute, const CellSink& sink, CellBuildStats& stats);
+
 // Texel visibility and values of one triangle in one frame, for the tests and the builder:
 // fills `row` (D values, 0..255) and `known` (D flags: texel visible / block has a visible
 // texel); returns the count of visible texels, or -1 when the triangle faces away from the
@@ -72,6 +78,12 @@ void BuildCells(const TriMesh& mesh, const RayCaster& caster, std::span<const Ce
 int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const CellLayout& layout,
                  const CellFrame& frame, const RgbImage& image, std::vector<float>& row,
                  std::vector<std::uint8_t>& known, const std::vector<float>* coverage = nullptr);
+
+// The same for one chart (chart_atlas.h): a texel is sampled when its triangle faces the camera
+// and the ray to its surface point is clear; the value is the bicubic image sample there.
+int WarpChart(const TriMesh& mesh, const RayCaster& caster, const Chart& chart, const CellFrame& frame,
+              const RgbImage& image, std::vector<float>& row, std::vector<std::uint8_t>& known,
+              const std::vector<float>* coverage = nullptr);
 
 // Fills the entries of X flagged in `missing` (M x D, row-major flags): first each column's mean
 // over its known entries (or the row's band mean); then (iters > 0) each partial row is projected

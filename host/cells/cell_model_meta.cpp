@@ -14,13 +14,16 @@ nlohmann::json CellModelMeta::ToJson() const {
                        {"table_angle_deg", p.table_angle_deg},
                        {"cam_from_world", PoseToJson(p.cam_from_world)},
                        {"intrinsics", IntrinsicsToJson(p.intrinsics)}});
+  nlohmann::json size = {{"mode", CellSizeModeName(cell_size)}, {"texel_px", texel_px},
+                         {"max_side", max_side}, {"fixed_side", fixed_side}};
+  if (cell_size == CellSizeMode::kChart)
+    size["chart"] = {{"normal_dot", chart.normal_dot}, {"max_faces", chart.max_faces}, {"gutter", chart.gutter}};
   return {{"format", kCellModelFormat},
           {"mesh", {{"path", mesh_path}, {"crc32c", mesh_crc32c}, {"bytes", mesh_bytes}, {"faces", faces}}},
           {"layout", {{"grid", "right-triangle"}, {"texel", "((i+1/3)/S, (j+1/3)/S)"},
                       {"chroma", ChromaLayoutName(chroma)}, {"row", "Y[N] Cr[B] Cb[B]"},
                       {"colour", "YCrCb BT.601 full range"}, {"side_in", "extra[0]"}}},
-          {"cell_size", {{"mode", CellSizeModeName(cell_size)}, {"texel_px", texel_px},
-                         {"max_side", max_side}, {"fixed_side", fixed_side}}},
+          {"cell_size", size},
           {"lights", lights},
           {"light_id", lights.empty() ? -1 : lights.front()},
           {"dataset", dataset},
@@ -44,6 +47,15 @@ CellModelMeta CellModelMeta::FromJson(const nlohmann::json& j) {
     m.texel_px = cs.at("texel_px").get<double>();
     m.max_side = cs.at("max_side").get<int>();
     m.fixed_side = cs.at("fixed_side").get<int>();
+    if (m.cell_size == CellSizeMode::kChart) {
+      const auto& c = cs.at("chart");
+      m.chart.normal_dot = c.at("normal_dot").get<double>();
+      m.chart.max_faces = c.at("max_faces").get<int>();
+      m.chart.gutter = c.at("gutter").get<double>();
+      m.chart.texel_px = m.texel_px;
+      m.chart.chroma = m.chroma;
+      if (Status s = m.chart.Check(); !s.ok()) throw Error("model meta: cell_size.chart: " + s.message(), Code::kDataLoss);
+    }
     if (j.contains("lights"))
       m.lights = j.at("lights").get<std::vector<int>>();
     else

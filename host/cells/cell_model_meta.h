@@ -5,7 +5,8 @@
 //   {"format": "etex-cells-1", "mesh": {"path", "crc32c", "bytes", "faces"},
 //    "layout": {"grid": "right-triangle", "texel": "((i+1/3)/S, (j+1/3)/S)", "chroma": "411",
 //               "row": "Y[N] Cr[B] Cb[B]", "colour": "YCrCb BT.601 full range"},
-//    "cell_size": {"mode": "fixed"|"adaptive", "texel_px", "max_side", "fixed_side"},
+//    "cell_size": {"mode": "fixed"|"adaptive"|"chart", "texel_px", "max_side", "fixed_side",
+//                  chart mode: "chart": {"normal_dot", "max_faces", "gutter"}},
 //    "lights": [ids], "light_id" (the first of lights, for readers older than "lights"),
 //    "dataset", "poses": [{"seq", "file", "light_id", "table_angle_deg", "cam_from_world",
 //    "intrinsics"}], "options": {...}}
@@ -36,6 +37,7 @@ struct CellModelMeta {
   double texel_px = 1.0;
   int max_side = 0;
   int fixed_side = 0;           // S of every cell in fixed mode; largest S in adaptive mode
+  ChartOptions chart;           // chart mode: the options the charts were grown with
   // Light ids of the colour passes in the model, ascending (one entry for a single-light
   // model; {-1} when the capture's tags carried no light). Files older than the list hold one
   // "light_id": read as {light_id}.

@@ -2,12 +2,15 @@
 
 namespace er {
 
-const char* CellSizeModeName(CellSizeMode m) { return m == CellSizeMode::kFixed ? "fixed" : "adaptive"; }
+const char* CellSizeModeName(CellSizeMode m) {
+  return m == CellSizeMode::kFixed ? "fixed" : m == CellSizeMode::kAdaptive ? "adaptive" : "chart";
+}
 
 CellSizeMode ParseCellSizeMode(const std::string& s) {
   if (s == "fixed") return CellSizeMode::kFixed;
   if (s == "adaptive") return CellSizeMode::kAdaptive;
-  throw Error("cell size '" + s + "': expected fixed or adaptive");
+  if (s == "chart") return CellSizeMode::kChart;
+  throw Error("cell size '" + s + "': expected fixed, adaptive or chart");
 }
 
 Status CellOptions::Check() const {
@@ -23,6 +26,7 @@ Status CellOptions::Check() const {
   if (threads < 0) return {Code::kInvalidArgument, "threads must be >= 0"};
   if (!(memory_mb >= 16)) return {Code::kInvalidArgument, "memory_mb must be >= 16"};
   if (progress_every < 0) return {Code::kInvalidArgument, "progress_every must be >= 0"};
+  if (cell_size == CellSizeMode::kChart) ER_RETURN_IF_ERROR(chart.Check());
   return Status::Ok();
 }
 

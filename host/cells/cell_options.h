@@ -4,12 +4,14 @@
 
 #include "common/status.h"
 #include "host/cells/cell_layout.h"
+#include "host/cells/chart_atlas.h"
 
 namespace er {
 
 enum class CellSizeMode : std::uint8_t {
   kFixed = 0,     // one S for every cell, from the largest projected triangle edge (the paper)
   kAdaptive = 1,  // S per triangle from its own largest projected edge (the paper's future work)
+  kChart = 2,     // one cell per chart of neighbouring triangles, one texel grid across them (chart_atlas.h)
 };
 const char* CellSizeModeName(CellSizeMode m);  // "fixed" | "adaptive"
 CellSizeMode ParseCellSizeMode(const std::string& s);  // throws er::Error
@@ -40,6 +42,14 @@ struct CellOptions {
   double memory_mb = 768;
   // A progress log line every this many frames (0: none).
   int progress_every = 10;
+  // Chart mode: how charts grow (its texel_px and chroma are the two above; ChartFor fills them).
+  ChartOptions chart;
+  ChartOptions ChartFor() const {
+    ChartOptions c = chart;
+    c.texel_px = texel_px;
+    c.chroma = chroma;
+    return c;
+  }
 
   Status Check() const;
 };

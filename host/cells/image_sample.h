@@ -80,4 +80,43 @@ inline void SampleBilinearCovered(const RgbImage& img, const std::vector<float>&
   for (int k = 0; k < 3; ++k) out[k] = sum[k] / wsum;
 }
 
+// Catmull-Rom bicubic sampling (chart cells: a texel grid near the pixels' own spacing loses
+// much less to a cubic than to a bilinear filter, docs/cells.md). Where any of the 16 pixels is
+// not wholly the object's (coverage < 1), the covered bilinear sample instead: a cubic's negative
+// lobes do not mix with the un-mixing's weights.
+inline void SampleCubicCovered(const RgbImage& img, const std::vector<float>* coverage, float px, float py,
+                               float out[3]) {
+  const float x = px - 0.5f, y = py - 0.5f;
+  const float xf = std::floor(x), yf = std::floor(y);
+  const int xi = static_cast<int>(xf), yi = static_cast<int>(yf);
+  if (xi < 1 || yi < 1 || xi + 2 >= img.width || yi + 2 >= img.height) {
+    if (coverage)
+      SampleBilinearCovered(img, *coverage, px, py, out);
+    else
+      SampleBilinear(img, px, py, out);
+    return;
+  }
+  if (coverage)
+    for (int j = -1; j <= 2; ++j)
+      for (int i = -1; i <= 2; ++i)
+        if ((*coverage)[static_cast<std::size_t>(yi + j) * img.width + (xi + i)] < 1.0f) {
+          SampleBilinearCovered(img, *coverage, px, py, out);
+          return;
+        }
+  auto cr = [](float t) {
+    t = std::abs(t);
+    return t < 1 ? 1.5f * t * t * t - 2.5f * t * t + 1 : t < 2 ? -0.5f * t * t * t + 2.5f * t * t - 4 * t + 2 : 0.0f;
+  };
+  float wx[4], wy[4];
+  for (int q = 0; q < 4; ++q) wx[q] = cr(x - xf - static_cast<float>(q - 1)), wy[q] = cr(y - yf - static_cast<float>(q - 1));
+  float sum[3] = {0, 0, 0};
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      const std::uint8_t* p = img.At(xi + i - 1, yi + j - 1);
+      const float w = wx[i] * wy[j];
+      for (int k = 0; k < 3; ++k) sum[k] += w * static_cast<float>(p[k]);
+    }
+  for (int k = 0; k < 3; ++k) out[k] = std::clamp(sum[k], 0.0f, 255.0f);
+}
+
 }  // namespace er

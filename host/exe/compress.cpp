@@ -1,5 +1,5 @@
 // etex compress DATASET --mesh M --poses P --out MODEL [--json] [--eigenratio T] [--mean ...]
-//   [--quant ...] [--cell-size fixed|adaptive] [--light ID]: cells, per-cell eigenspaces, the
+//   [--quant ...] [--cell-size fixed|adaptive|chart] [--light ID]: cells, per-cell eigenspaces, the
 // model file, and the metrics of every captured pose synthesised back from it. Without --light a
 // capture under several lights gives one model holding each light's own cells.
 #include <cstdio>
@@ -49,15 +49,29 @@ int RunCompress(int argc, char** argv) {
   app.add_option("--export-cells", o.export_cells,
                  "also write every cell matrix (first light) to this folder as .npy + index.json, the input "
                  "of bench_eigen --in");
-  app.add_option("--cell-size", cell_size, "fixed (the paper: from the largest triangle) | adaptive")
+  app.add_option("--cell-size", cell_size,
+                 "fixed (the paper: from the largest triangle) | adaptive (per triangle) | chart (one cell per "
+                 "chart of neighbouring triangles, one texel grid across them; --texel-px 0.85 suits it)")
       ->capture_default_str();
-  app.add_option("--texel-px", o.cells.texel_px, "pixels per texel step at a triangle's largest projection")
+  app.add_option("--chart-normal-dot", o.cells.chart.normal_dot,
+                 "chart mode: a triangle joins a chart when its normal . the seed's is at least this")
       ->capture_default_str();
+  app.add_option("--chart-max-faces", o.cells.chart.max_faces, "chart mode: triangles per chart at most")
+      ->capture_default_str();
+  app.add_option("--chart-gutter", o.cells.chart.gutter,
+                 "chart mode: texels this many grid steps around a chart's triangles (1.42 keeps every bilinear "
+                 "square whole)")
+      ->capture_default_str();
+  auto* texel_opt = app.add_option("--texel-px", o.cells.texel_px,
+                                   "pixels per texel step at a triangle's largest projection (chart cells: 0.85)")
+                        ->capture_default_str();
   app.add_option("--max-side", o.cells.max_side, "largest cell side S")->capture_default_str();
   app.add_option("--chroma", chroma, "chroma layout: 411 (the paper) | 444")->capture_default_str();
-  app.add_option("--min-visible", o.cells.min_visible,
-                 "fraction of a cell's texels that must be visible for a pose to give it a row")
-      ->capture_default_str();
+  auto* visible_opt = app.add_option("--min-visible", o.cells.min_visible,
+                                     "fraction of a cell's texels that must be visible for a pose to give it a row "
+                                     "(chart cells: 0.1; a chart is often half seen, and a pose without a row is "
+                                     "drawn from its neighbour's)")
+                          ->capture_default_str();
   app.add_option("--unmix", o.cells.unmix_subsamples,
                  "un-mix silhouette pixels from the black backdrop before sampling them: n x n "
                  "sub-pixel rays per silhouette pixel (0: sample pixels as they are; use 0 for a lit backdrop)")
@@ -74,6 +88,10 @@ int RunCompress(int argc, char** argv) {
   o.compress.eigen.mean = ParseMeanMode(mean == "texel" ? "per-texel" : mean);
   o.write.encoding = ParseModelEncoding(quant);
   o.cells.cell_size = ParseCellSizeMode(cell_size);
+  if (o.cells.cell_size == CellSizeMode::kChart) {
+    if (texel_opt->count() == 0) o.cells.texel_px = 0.85;
+    if (visible_opt->count() == 0) o.cells.min_visible = 0.1;
+  }
   o.cells.chroma = ParseChromaLayout(chroma.c_str());
   o.cells.threads = o.compress.threads;
   o.evaluate = !no_eval;

@@ -34,7 +34,7 @@ std::vector<double> LumaPeakOverMedian(const SynthModel& m) {
   for (std::size_t c = 0; c < m.model.cells.size(); ++c) {
     const CellBasis& b = m.model.cells[c].basis;
     if (b.rows() == 0) continue;
-    const int N = std::min(m.layouts[c].texels(), b.dims());
+    const int N = std::min(m.texels[c], b.dims());
     const Eigen::MatrixXf R = Synthesize(b);
     std::vector<double> y(static_cast<std::size_t>(R.rows()));
     for (Eigen::Index r = 0; r < R.rows(); ++r) y[r] = R.row(r).head(N).cast<double>().mean();

@@ -29,18 +29,20 @@ nlohmann::json RebuildSpectrum(const SynthModel& m, const std::vector<CellFrame>
   ThrowIfError(cells.Check());
   ThrowIfError(compress.Check());
 
-  const TriangleSizes sizes = MeasureTriangles(m.mesh, frames);
-  const std::vector<int> sides = CellSides(sizes, cells, nullptr);
   SpectrumAccumulator acc(max_dims);
   CellBuildStats stats;
   Log("report")->info("rebuilding the cells of {} frames for the spectrum", frames.size());
-  BuildCells(m.mesh, *m.caster, frames, [&](std::size_t i) { return LoadFrameImage(frames[i]); }, sides, cells,
-             compress.eigen,
-             [&](std::vector<CellInput>& batch) {
-               acc.Add(CompressCells(batch, compress));
-               batch.clear();
-             },
-             stats);
+  const FrameLoader load = [&](std::size_t i) { return LoadFrameImage(frames[i]); };
+  const CellSink sink = [&](std::vector<CellInput>& batch) {
+    acc.Add(CompressCells(batch, compress));
+    batch.clear();
+  };
+  if (m.atlas) {
+    BuildChartCells(m.mesh, *m.caster, frames, load, *m.atlas, cells, compress.eigen, sink, stats);
+  } else {
+    const TriangleSizes sizes = MeasureTriangles(m.mesh, frames);
+    BuildCells(m.mesh, *m.caster, frames, load, CellSides(sizes, cells, nullptr), cells, compress.eigen, sink, stats);
+  }
   nlohmann::json j = acc.Summary();
   j["source"] = "rebuilt by etex report from the capture with the model's options";
   return j;

@@ -101,6 +101,18 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
   const TriangleSizes sizes = MeasureTriangles(mesh, frames);
   double max_edge = 0;
   const std::vector<int> sides = CellSides(sizes, options.cells, &max_edge);
+  const bool charts = options.cells.cell_size == CellSizeMode::kChart;
+  ChartAtlas atlas;
+  if (charts) {
+    // From the pose table as the model will store it, so synthesis grows the same charts.
+    CellModelMeta table;
+    table.poses = frames;
+    table.lights = {-1};
+    atlas = BuildChartAtlas(mesh, CellModelMeta::FromJson(table.ToJson()).poses, options.cells.ChartFor());
+    std::size_t texels = 0;
+    for (const Chart& c : atlas.charts) texels += c.texels.size();
+    log->info("{} charts over {} triangles, {} texels", atlas.charts.size(), mesh.faces.size(), texels);
+  }
 
   // One light at a time: each light's frames give their own cells and eigenspaces (the
   // paper's per-light sequences), all in one model whose pose table holds every frame.
@@ -133,9 +145,7 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
     L.first_cell = model.cells.size();
     if (lights.size() > 1) log->info("light {}: {} frames", L.light_id, light_frames.size());
     CellBuildStats ls;
-    BuildCells(mesh, *caster, light_frames, [&](std::size_t i) { return load(global[i]); }, sides, options.cells,
-               options.compress.eigen,
-               [&](std::vector<CellInput>& batch) {
+    const CellSink sink = [&](std::vector<CellInput>& batch) {
                  if (!options.export_cells.empty() && li == 0) exported.insert(exported.end(), batch.begin(), batch.end());
                  const auto t0 = Clock::now();
                  CompressResult r = CompressCells(batch, pca);
@@ -155,12 +165,17 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
                    mc.poses.reserve(batch[i].poses.size());
                    for (std::uint32_t q : batch[i].poses) mc.poses.push_back(static_cast<std::uint32_t>(global.at(q)));
                    mc.basis = std::move(r.cells[i].basis);
-                   mc.extra = {sides[batch[i].cell_id]};
+                   // Triangle cells: S; chart cells: N, which synthesis checks against the chart it grows.
+                   mc.extra = {charts ? batch[i].texels : sides[batch[i].cell_id]};
                    model.cells.push_back(std::move(mc));
                  }
                  batch.clear();
-               },
-               ls);
+               };
+    const FrameLoader light_load = [&](std::size_t i) { return load(global[i]); };
+    if (charts)
+      BuildChartCells(mesh, *caster, light_frames, light_load, atlas, options.cells, options.compress.eigen, sink, ls);
+    else
+      BuildCells(mesh, *caster, light_frames, light_load, sides, options.cells, options.compress.eigen, sink, ls);
     L.cells = model.cells.size() - L.first_cell;
     L.raw_values = ls.values;
     L.seconds = Since(t_light);
@@ -182,6 +197,7 @@ nlohmann::json RunCompressJob(const TriMesh& mesh, const std::string& mesh_path,
   meta.texel_px = options.cells.texel_px;
   meta.max_side = options.cells.max_side;
   meta.fixed_side = stats.fixed_side;
+  meta.chart = options.cells.ChartFor();
   meta.lights = lights.empty() ? std::vector<int>{-1} : lights;
   meta.poses = frames;
   for (CellFrame& f : meta.poses) f.image_path.clear();

@@ -145,16 +145,27 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
       return;
     }
     source = state[c] == 1 ? kPixelOwnRow : kPixelApproxRow;
-    const CellLayout& L = m.layouts[c];
     const float* r = rows.data() + offset[c];
-    const GridWeights wy = L.LumaWeights(b1, b2);
-    const GridWeights wc = L.ChromaWeights(b1, b2);
-    const int N = L.texels(), B = L.blocks();
     float Y = 0, Cr = 0, Cb = 0;
-    for (int i = 0; i < wy.count; ++i) Y += wy.weight[i] * r[wy.index[i]];
-    for (int i = 0; i < wc.count; ++i) {
-      Cr += wc.weight[i] * r[N + wc.index[i]];
-      Cb += wc.weight[i] * r[N + B + wc.index[i]];
+    auto mix = [&](const auto& wy, const auto& wc, int N, int B) {
+      for (int i = 0; i < wy.count; ++i) Y += wy.weight[i] * r[wy.index[i]];
+      for (int i = 0; i < wc.count; ++i) {
+        Cr += wc.weight[i] * r[N + wc.index[i]];
+        Cb += wc.weight[i] * r[N + B + wc.index[i]];
+      }
+    };
+    if (m.atlas) {
+      const Chart& ch = m.atlas->charts[m.model.cells[c].cell_id];
+      const Eigen::Vector3i& F = m.mesh.faces[f];
+      const Eigen::Vector3d v0 = m.mesh.vertices[F[0]].cast<double>();
+      const Eigen::Vector3d P = v0 + b1 * (m.mesh.vertices[F[1]].cast<double>() - v0) +
+                                b2 * (m.mesh.vertices[F[2]].cast<double>() - v0);
+      const Eigen::Vector2d uv = ch.Grid(P);
+      mix(ch.LumaWeights(uv.x(), uv.y()), ch.ChromaWeights(uv.x(), uv.y()), static_cast<int>(ch.texels.size()),
+          ch.blocks);
+    } else {
+      const CellLayout& L = m.layouts[c];
+      mix(L.LumaWeights(b1, b2), L.ChromaWeights(b1, b2), L.texels(), L.blocks());
     }
     YCrCbToRgb(Y, Cr, Cb, rgb);
     for (int k = 0; k < 3; ++k) rgb[k] = std::clamp(rgb[k], 0.0f, 255.0f);

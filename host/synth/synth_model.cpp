@@ -35,28 +35,46 @@ std::unique_ptr<SynthModel> SynthModel::Open(Model model, TriMesh mesh) {
   s->cell_of_face_by_light.assign(s->meta.lights.size(), std::vector<std::int32_t>(s->mesh.faces.size(), -1));
   s->layouts.reserve(s->model.cells.size());
   s->light_of_cell.reserve(s->model.cells.size());
+  const bool charts = s->meta.cell_size == CellSizeMode::kChart;
+  std::vector<std::vector<std::int32_t>> faces_of_chart;
+  if (charts) {
+    s->atlas = std::make_unique<ChartAtlas>(BuildChartAtlas(s->mesh, s->meta.poses, s->meta.chart));
+    faces_of_chart.resize(s->atlas->charts.size());
+    for (std::size_t f = 0; f < s->mesh.faces.size(); ++f)
+      if (s->atlas->chart_of_face[f] >= 0) faces_of_chart[s->atlas->chart_of_face[f]].push_back(static_cast<std::int32_t>(f));
+  }
+  const std::size_t ids = charts ? s->atlas->charts.size() : s->mesh.faces.size();
   for (std::size_t c = 0; c < s->model.cells.size(); ++c) {
     const ModelCell& cell = s->model.cells[c];
-    if (cell.cell_id >= s->mesh.faces.size())
-      throw Error("model cell " + std::to_string(cell.cell_id) + " beyond the mesh's faces", Code::kDataLoss);
+    if (cell.cell_id >= ids)
+      throw Error("model cell " + std::to_string(cell.cell_id) + " beyond the mesh's " +
+                  (charts ? "charts (" : "faces (") + std::to_string(ids) + ")", Code::kDataLoss);
     if (cell.extra.empty() || cell.extra[0] < 1)
-      throw Error("model cell " + std::to_string(cell.cell_id) + " has no side S in extra[0]", Code::kDataLoss);
-    CellLayout L{cell.extra[0], s->meta.chroma};
-    if (L.dims() != cell.basis.dims())
+      throw Error("model cell " + std::to_string(cell.cell_id) + " has no " + (charts ? "N" : "side S") +
+                  " in extra[0]", Code::kDataLoss);
+    CellLayout L{charts ? 1 : cell.extra[0], s->meta.chroma};
+    const int D = charts ? s->atlas->charts[cell.cell_id].dims() : L.dims();
+    const int N = charts ? static_cast<int>(s->atlas->charts[cell.cell_id].texels.size()) : L.texels();
+    if (D != cell.basis.dims() || (charts && N != cell.extra[0]))
       throw Error("model cell " + std::to_string(cell.cell_id) + ": D = " + std::to_string(cell.basis.dims()) +
-                  " does not match S = " + std::to_string(L.S), Code::kDataLoss);
+                  " does not match its " + (charts ? "chart (D = " + std::to_string(D) + ")" : "S = " + std::to_string(L.S)),
+                  Code::kDataLoss);
     if (cell.poses.empty())
       throw Error("model cell " + std::to_string(cell.cell_id) + " has no poses", Code::kDataLoss);
     const int light = s->meta.poses.at(cell.poses[0]).light_id;
     for (std::uint32_t p : cell.poses)
       if (s->meta.poses.at(p).light_id != light)
         throw Error("model cell " + std::to_string(cell.cell_id) + " mixes poses of several lights", Code::kDataLoss);
-    std::int32_t& slot = s->cell_of_face_by_light[s->LightIndex(light)][cell.cell_id];
-    if (slot >= 0)
-      throw Error("two model cells for triangle " + std::to_string(cell.cell_id) + " under light " +
-                  std::to_string(light), Code::kDataLoss);
-    slot = static_cast<std::int32_t>(c);
+    std::vector<std::int32_t>& of_face = s->cell_of_face_by_light[s->LightIndex(light)];
+    const std::vector<std::int32_t> own{static_cast<std::int32_t>(cell.cell_id)};
+    for (std::int32_t f : charts ? faces_of_chart[cell.cell_id] : own) {
+      if (of_face[f] >= 0)
+        throw Error("two model cells for " + std::string(charts ? "chart " : "triangle ") + std::to_string(cell.cell_id) +
+                    " under light " + std::to_string(light), Code::kDataLoss);
+      of_face[f] = static_cast<std::int32_t>(c);
+    }
     s->layouts.push_back(L);
+    s->texels.push_back(N);
     s->light_of_cell.push_back(light);
   }
   s->cell_of_face = s->cell_of_face_by_light.at(0);

@@ -11,6 +11,7 @@
 #include "common/raycast/ray_caster.h"
 #include "host/cells/cell_layout.h"
 #include "host/cells/cell_model_meta.h"
+#include "host/cells/chart_atlas.h"
 #include "host/eigen/model_file.h"
 
 namespace er {
@@ -23,7 +24,9 @@ struct SynthModel {
   std::vector<std::int32_t> cell_of_face;  // of the first light (the only one, usually): model.cells index, -1: none
   std::vector<std::vector<std::int32_t>> cell_of_face_by_light;  // [LightIndex(id)][face]
   std::vector<int> light_of_cell;          // light id of each model cell
-  std::vector<CellLayout> layouts;         // one per model cell
+  std::vector<CellLayout> layouts;         // one per model cell (triangle cells)
+  std::vector<int> texels;                 // N of each model cell
+  std::unique_ptr<ChartAtlas> atlas;       // chart cells: the charts, grown again from the meta
 
   // Takes the model; reads the mesh from `mesh_path` ("" = the path in the meta) and refuses
   // one whose CRC differs from the meta's. Throws er::Error.

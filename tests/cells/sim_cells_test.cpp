@@ -15,6 +15,7 @@
 #include "host/synth/compress_job.h"
 #include "host/synth/image_error.h"
 #include "host/synth/render_view.h"
+#include "host/synth/synth_model.h"
 #include "sim_capture.h"
 
 namespace er {
@@ -144,6 +145,48 @@ TEST(SimSynthesis, CapturedPosesMatchTheInput) {
   // Another pose's coefficients give a clearly worse picture (the rows are per pose).
   const SynthImage wrong = RenderView(*m, c.frames[3].cam_from_world, c.frames[3].intrinsics, CapturedPoseCoefficients(4));
   EXPECT_GT(CompareImages(c.images[3], wrong).ErrorPerPixel(), e.ErrorPerPixel() + 3.0);
+}
+
+// Chart cells: one eigenspace per chart of triangles, a cubic texel grid across their edges. At
+// 160x120 the paint has detail at the pixel scale and chart texels are near the pixels' spacing
+// (triangle cells oversample each ~1.4 px triangle with a fixed side from the largest), so the
+// resampling costs more here. Measured: 3 912 charts against 48 939 triangle cells, T = 0.999 f32
+// 2.519 against 2.303; T = 1 2.291, texels of 0.3 px 1.586. A model whose meta grows other charts
+// is refused, not drawn with the wrong texels.
+TEST(SimSynthesis, ChartCellsMatchTheInput) {
+  const test::SimCapture& c = test::SmallSimCapture();
+  test::TempFolder tmp;
+  const nlohmann::json tri = Compress(c, tmp.path() + "/t.etex", 0.999, "f32", CellSizeMode::kFixed, 0.5);
+  const nlohmann::json j = Compress(c, tmp.path() + "/c.etex", 0.999, "f32", CellSizeMode::kChart, 0.5);
+  const nlohmann::json exact = Compress(c, tmp.path() + "/x.etex", 1.0, "f32", CellSizeMode::kChart, 0.5);
+  const nlohmann::json fine = Compress(c, tmp.path() + "/f.etex", 1.0, "f32", CellSizeMode::kChart, 0.3);
+  std::printf("chart cells: %d cells, k %.2f, error per pixel %.3f, T = 1: %.3f, texel 0.3 px: %.3f "
+              "(triangle cells: %d, %.3f)\n",
+              j["cells"].get<int>(), j["avg_dims"].get<double>(), j["error_per_pixel"].get<double>(),
+              exact["error_per_pixel"].get<double>(), fine["error_per_pixel"].get<double>(), tri["cells"].get<int>(),
+              tri["error_per_pixel"].get<double>());
+  EXPECT_EQ(j["cell_size"], "chart");
+  EXPECT_LT(j["cells"].get<int>(), tri["cells"].get<int>() / 4);
+  EXPECT_LT(j["error_per_pixel"].get<double>(), tri["error_per_pixel"].get<double>() + 0.3);
+  EXPECT_GT(j["psnr_db"].get<double>(), 28.0);
+
+  std::unique_ptr<SynthModel> m = SynthModel::Open(ReadModel(tmp.path() + "/c.etex"), c.scene->Mesh());
+  ASSERT_TRUE(m->atlas);
+  const SynthImage s = RenderView(*m, c.frames[2].cam_from_world, c.frames[2].intrinsics, CapturedPoseCoefficients(2));
+  const ErrorStats e = CompareImages(c.images[2], s);
+  EXPECT_GT(e.pixels, 2000u);
+  EXPECT_LT(e.ErrorPerPixel(), 3.6);
+  const SynthImage wrong = RenderView(*m, c.frames[2].cam_from_world, c.frames[2].intrinsics, CapturedPoseCoefficients(3));
+  EXPECT_GT(CompareImages(c.images[2], wrong).ErrorPerPixel(), e.ErrorPerPixel() + 3.0);
+
+  Model other = ReadModel(tmp.path() + "/c.etex");
+  other.meta["cell_size"]["chart"]["max_faces"] = 3;
+  try {
+    SynthModel::Open(std::move(other), c.scene->Mesh());
+    ADD_FAILURE() << "a model whose charts differ from its cells opened";
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("chart"), std::string::npos) << err.what();
+  }
 }
 
 const char* kKeys[] = {"cells", "poses", "avg_dims", "compression_ratio", "essential_ratio",

@@ -1,0 +1,297 @@
+#include "host/cells/chart_atlas.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <unordered_map>
+
+#include "common/status.h"
+
+namespace er {
+
+Status ChartOptions::Check() const {
+  if (!(texel_px > 0.05 && texel_px <= 8)) return {Code::kInvalidArgument, "texel_px must be in (0.05, 8]"};
+  if (!(normal_dot >= 0 && normal_dot < 1)) return {Code::kInvalidArgument, "chart normal_dot must be in [0, 1)"};
+  if (max_faces < 1) return {Code::kInvalidArgument, "chart max_faces must be >= 1"};
+  if (!(gutter >= 0 && gutter <= 4)) return {Code::kInvalidArgument, "chart gutter must be in [0, 4]"};
+  return Status::Ok();
+}
+
+std::vector<float> FacePixelsPerMetre(const TriMesh& mesh, std::span<const CellFrame> frames) {
+  const std::size_t F = mesh.faces.size();
+  std::vector<float> out(F, 0.0f);
+  std::vector<Eigen::Vector3f> pc(mesh.vertices.size());
+  for (const CellFrame& fr : frames) {
+    const Eigen::Matrix3f R = fr.cam_from_world.linear().cast<float>();
+    const Eigen::Vector3f t = fr.cam_from_world.translation().cast<float>();
+    const Eigen::Vector3f C = fr.cam_from_world.inverse().translation().cast<float>();
+    const Intrinsics& K = fr.intrinsics;
+    for (std::size_t v = 0; v < pc.size(); ++v) pc[v] = R * mesh.vertices[v] + t;
+    for (std::size_t f = 0; f < F; ++f) {
+      const Eigen::Vector3i& ix = mesh.faces[f];
+      const Eigen::Vector3f& v0 = mesh.vertices[ix[0]];
+      if ((mesh.vertices[ix[1]] - v0).cross(mesh.vertices[ix[2]] - v0).dot(C - v0) <= 0) continue;
+      Eigen::Vector2f p[3];
+      bool ok = true, inside = false;
+      for (int a = 0; a < 3 && ok; ++a) {
+        const Eigen::Vector3f& q = pc[ix[a]];
+        ok = q.z() > 1e-6f;
+        p[a] = {static_cast<float>(K.fx * q.x() / q.z() + K.cx), static_cast<float>(K.fy * q.y() / q.z() + K.cy)};
+        inside |= p[a].x() >= 0 && p[a].y() >= 0 && p[a].x() <= K.width && p[a].y() <= K.height;
+      }
+      if (!ok || !inside) continue;
+      for (int e = 0; e < 3; ++e) {
+        const float world = (mesh.vertices[ix[(e + 1) % 3]] - mesh.vertices[ix[e]]).norm();
+        if (world > 0) out[f] = std::max(out[f], (p[(e + 1) % 3] - p[e]).norm() / world);
+      }
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// Floor division (blocks of negative grid coordinates).
+int FloorDiv2(int a) { return a >= 0 ? a / 2 : -((-a + 1) / 2); }
+
+std::uint64_t Key(int a, int b) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+// Barycentrics (l1, l2) of p in the 2-D triangle (q0, q1, q2), and whether it is inside.
+bool Barycentric2(const Eigen::Vector2d q[3], const Eigen::Vector2d& p, double& l1, double& l2) {
+  const Eigen::Vector2d e1 = q[1] - q[0], e2 = q[2] - q[0], d = p - q[0];
+  const double det = e1.x() * e2.y() - e1.y() * e2.x();
+  if (std::abs(det) < 1e-18) return false;
+  l1 = (d.x() * e2.y() - d.y() * e2.x()) / det;
+  l2 = (e1.x() * d.y() - e1.y() * d.x()) / det;
+  return l1 >= -1e-9 && l2 >= -1e-9 && l1 + l2 <= 1 + 1e-9;
+}
+
+// Closest point of the 2-D triangle to p: its distance and barycentrics.
+double ClosestOnTriangle(const Eigen::Vector2d q[3], const Eigen::Vector2d& p, double& l1, double& l2) {
+  double best = 1e300;
+  for (int e = 0; e < 3; ++e) {
+    const Eigen::Vector2d a = q[e], b = q[(e + 1) % 3];
+    const double len2 = (b - a).squaredNorm();
+    const double t = len2 > 0 ? std::clamp((p - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+    const double d = (a + t * (b - a) - p).norm();
+    if (d < best) {
+      best = d;
+      double w[3] = {0, 0, 0};
+      w[e] = 1 - t;
+      w[(e + 1) % 3] = t;
+      l1 = w[1], l2 = w[2];
+    }
+  }
+  return best;
+}
+
+struct Candidate {
+  double dist = 1e300;
+  ChartTexel texel;
+};
+
+// Bilinear (renormalised over the points present) or Catmull-Rom bicubic (all 16 present)
+// weights on a dense window of indices.
+ChartWeights WindowWeights(const std::vector<std::int32_t>& at, int x0, int y0, int w, int h, double u, double v,
+                           bool cubic) {
+  ChartWeights out;
+  const int i0 = static_cast<int>(std::floor(u)), j0 = static_cast<int>(std::floor(v));
+  const double fx = u - i0, fy = v - j0;
+  auto index = [&](int i, int j) -> std::int32_t {
+    const int x = i - x0, y = j - y0;
+    if (x < 0 || y < 0 || x >= w || y >= h) return -1;
+    return at[static_cast<std::size_t>(y) * w + x];
+  };
+  if (cubic) {
+    bool all = true;
+    for (int j = -1; j <= 2 && all; ++j)
+      for (int i = -1; i <= 2 && all; ++i) all = index(i0 + i, j0 + j) >= 0;
+    if (all) {
+      auto cr = [](double t) {
+        t = std::abs(t);
+        return t < 1 ? 1.5 * t * t * t - 2.5 * t * t + 1 : t < 2 ? -0.5 * t * t * t + 2.5 * t * t - 4 * t + 2 : 0.0;
+      };
+      double wx[4], wy[4];
+      for (int q = 0; q < 4; ++q) wx[q] = cr(fx - (q - 1)), wy[q] = cr(fy - (q - 1));
+      for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i) {
+          out.index[out.count] = index(i0 + i - 1, j0 + j - 1);
+          out.weight[out.count] = static_cast<float>(wx[i] * wy[j]);
+          ++out.count;
+        }
+      return out;
+    }
+  }
+  const int di[4] = {0, 1, 0, 1}, dj[4] = {0, 0, 1, 1};
+  const double wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+  double sum = 0;
+  for (int c = 0; c < 4; ++c) {
+    const std::int32_t id = index(i0 + di[c], j0 + dj[c]);
+    if (id < 0 || wt[c] <= 0) continue;
+    out.index[out.count] = id;
+    out.weight[out.count] = static_cast<float>(wt[c]);
+    sum += wt[c];
+    ++out.count;
+  }
+  if (out.count > 0 && sum > 0) {
+    for (int c = 0; c < out.count; ++c) out.weight[c] = static_cast<float>(out.weight[c] / sum);
+    return out;
+  }
+  // Outside every square of the window (a point beyond the gutter): the nearest grid point there is.
+  out.count = 0;
+  double best = 1e300;
+  for (int j = j0 - 1; j <= j0 + 2; ++j)
+    for (int i = i0 - 1; i <= i0 + 2; ++i) {
+      const std::int32_t id = index(i, j);
+      const double d = (i - u) * (i - u) + (j - v) * (j - v);
+      if (id >= 0 && d < best) best = d, out.index[0] = id, out.weight[0] = 1.0f, out.count = 1;
+    }
+  return out;
+}
+
+}  // namespace
+
+ChartWeights Chart::LumaWeights(double u, double v) const {
+  return WindowWeights(texel_at, a0, b0, w, hgt, u, v, true);
+}
+
+ChartWeights Chart::ChromaWeights(double u, double v) const {
+  if (chroma == ChromaLayout::k444) return WindowWeights(block_at, ba0, bb0, bw, bh, u, v, false);
+  return WindowWeights(block_at, ba0, bb0, bw, bh, (u - 0.5) * 0.5, (v - 0.5) * 0.5, false);
+}
+
+ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frames, const ChartOptions& o) {
+  ThrowIfError(o.Check());
+  const std::size_t F = mesh.faces.size();
+  const std::vector<float> ppm = FacePixelsPerMetre(mesh, frames);
+  std::vector<Eigen::Vector3d> normal(F);
+  for (std::size_t f = 0; f < F; ++f) {
+    const Eigen::Vector3i& ix = mesh.faces[f];
+    const Eigen::Vector3d v0 = mesh.vertices[ix[0]].cast<double>();
+    const Eigen::Vector3d n = (mesh.vertices[ix[1]].cast<double>() - v0).cross(mesh.vertices[ix[2]].cast<double>() - v0);
+    normal[f] = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+  }
+  // Edge-adjacent faces.
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
+  by_edge.reserve(F * 2);
+  for (std::size_t f = 0; f < F; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const int a = mesh.faces[f][e], b = mesh.faces[f][(e + 1) % 3];
+      by_edge[Key(std::min(a, b), std::max(a, b))].push_back(static_cast<std::int32_t>(f));
+    }
+  std::vector<std::vector<std::int32_t>> adj(F);
+  for (const auto& [k, fs] : by_edge)
+    for (std::int32_t x : fs)
+      for (std::int32_t y : fs)
+        if (x != y) adj[x].push_back(y);
+  for (auto& a : adj) std::sort(a.begin(), a.end());  // the map's order must not decide the charts
+
+  ChartAtlas atlas;
+  atlas.chart_of_face.assign(F, -1);
+  auto vertex = [&](std::int32_t f, int k) { return mesh.vertices[mesh.faces[f][k]].cast<double>(); };
+  for (std::size_t seed = 0; seed < F; ++seed) {
+    if (atlas.chart_of_face[seed] >= 0 || !(ppm[seed] > 0) || normal[seed].squaredNorm() == 0) continue;
+    const std::int32_t id = static_cast<std::int32_t>(atlas.charts.size());
+    Chart c;
+    c.chroma = o.chroma;
+    const Eigen::Vector3d n = normal[seed];
+    const Eigen::Vector3d e1 = vertex(static_cast<std::int32_t>(seed), 1) - vertex(static_cast<std::int32_t>(seed), 0);
+    c.t1 = (e1 - e1.dot(n) * n).normalized();
+    c.t2 = n.cross(c.t1);
+    c.origin = vertex(static_cast<std::int32_t>(seed), 0);
+    // Grow breadth first over edges; a face whose plane coordinates would land on a member's
+    // (the surface folds back under the cone) stays out.
+    std::vector<std::int32_t> members{static_cast<std::int32_t>(seed)};
+    std::vector<std::array<Eigen::Vector2d, 3>> uv;
+    auto plane = [&](std::int32_t f) {
+      std::array<Eigen::Vector2d, 3> q;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d d = vertex(f, k) - c.origin;
+        q[k] = {d.dot(c.t1), d.dot(c.t2)};
+      }
+      return q;
+    };
+    uv.push_back(plane(static_cast<std::int32_t>(seed)));
+    atlas.chart_of_face[seed] = id;
+    std::deque<std::int32_t> queue{static_cast<std::int32_t>(seed)};
+    while (!queue.empty() && static_cast<int>(members.size()) < o.max_faces) {
+      const std::int32_t f = queue.front();
+      queue.pop_front();
+      for (std::int32_t g : adj[f]) {
+        if (static_cast<int>(members.size()) >= o.max_faces) break;
+        if (atlas.chart_of_face[g] >= 0 || !(ppm[g] > 0) || normal[g].dot(n) < o.normal_dot) continue;
+        const auto q = plane(g);
+        const Eigen::Vector2d cg = (q[0] + q[1] + q[2]) / 3.0;
+        bool overlaps = false;
+        for (std::size_t m = 0; m < members.size() && !overlaps; ++m) {
+          double l1, l2;
+          const Eigen::Vector2d cm = (uv[m][0] + uv[m][1] + uv[m][2]) / 3.0;
+          overlaps = Barycentric2(uv[m].data(), cg, l1, l2) || Barycentric2(q.data(), cm, l1, l2);
+        }
+        if (overlaps) continue;
+        atlas.chart_of_face[g] = id;
+        members.push_back(g);
+        uv.push_back(q);
+        queue.push_back(g);
+      }
+    }
+    // A texel step on a member tilted by theta from the plane is h / cos(theta) on its surface.
+    double px = 0;
+    for (std::int32_t f : members) px = std::max(px, static_cast<double>(ppm[f]) / std::max(0.1, normal[f].dot(n)));
+    c.h = o.texel_px / px;
+
+    // Texels: grid points within the gutter of a member, on the member that holds them.
+    std::unordered_map<std::uint64_t, Candidate> found;
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      Eigen::Vector2d q[3];
+      for (int k = 0; k < 3; ++k) q[k] = uv[m][k] / c.h;
+      const double lo_a = std::min({q[0].x(), q[1].x(), q[2].x()}) - o.gutter;
+      const double hi_a = std::max({q[0].x(), q[1].x(), q[2].x()}) + o.gutter;
+      const double lo_b = std::min({q[0].y(), q[1].y(), q[2].y()}) - o.gutter;
+      const double hi_b = std::max({q[0].y(), q[1].y(), q[2].y()}) + o.gutter;
+      for (int b = static_cast<int>(std::ceil(lo_b)); b <= static_cast<int>(std::floor(hi_b)); ++b)
+        for (int a = static_cast<int>(std::ceil(lo_a)); a <= static_cast<int>(std::floor(hi_a)); ++a) {
+          const Eigen::Vector2d p(a, b);
+          double l1 = 0, l2 = 0, d = 0;
+          if (!Barycentric2(q, p, l1, l2)) d = ClosestOnTriangle(q, p, l1, l2);
+          if (d > o.gutter) continue;
+          Candidate& slot = found[Key(a, b)];
+          if (d < slot.dist) {  // members in order: a tie keeps the first
+            slot.dist = d;
+            slot.texel = {members[m], static_cast<float>(std::clamp(l1, 0.0, 1.0)),
+                          static_cast<float>(std::clamp(l2, 0.0, 1.0)), a, b};
+          }
+        }
+    }
+    for (const auto& [k, cand] : found) c.texels.push_back(cand.texel);
+    std::sort(c.texels.begin(), c.texels.end(),
+              [](const ChartTexel& x, const ChartTexel& y) { return x.b != y.b ? x.b < y.b : x.a < y.a; });
+    int amin = 1 << 30, amax = -(1 << 30), bmin = 1 << 30, bmax = -(1 << 30);
+    for (const ChartTexel& t : c.texels)
+      amin = std::min(amin, t.a), amax = std::max(amax, t.a), bmin = std::min(bmin, t.b), bmax = std::max(bmax, t.b);
+    c.a0 = amin, c.b0 = bmin, c.w = amax - amin + 1, c.hgt = bmax - bmin + 1;
+    c.texel_at.assign(static_cast<std::size_t>(c.w) * c.hgt, -1);
+    for (std::size_t t = 0; t < c.texels.size(); ++t)
+      c.texel_at[static_cast<std::size_t>(c.texels[t].b - c.b0) * c.w + (c.texels[t].a - c.a0)] =
+          static_cast<std::int32_t>(t);
+    // Chroma blocks.
+    const bool sub = o.chroma == ChromaLayout::k411;
+    auto block_a = [&](int a) { return sub ? FloorDiv2(a) : a; };
+    c.ba0 = block_a(c.a0), c.bb0 = block_a(c.b0);
+    c.bw = block_a(amax) - c.ba0 + 1, c.bh = block_a(bmax) - c.bb0 + 1;
+    c.block_at.assign(static_cast<std::size_t>(c.bw) * c.bh, -1);
+    c.block_of_texel.resize(c.texels.size());
+    for (std::size_t t = 0; t < c.texels.size(); ++t) {
+      std::int32_t& blk = c.block_at[static_cast<std::size_t>(block_a(c.texels[t].b) - c.bb0) * c.bw +
+                                     (block_a(c.texels[t].a) - c.ba0)];
+      if (blk < 0) blk = c.blocks++;
+      c.block_of_texel[t] = blk;
+    }
+    atlas.charts.push_back(std::move(c));
+  }
+  return atlas;
+}
+
+}  // namespace er
