@@ -34,6 +34,7 @@ TriangleSizes MeasureTriangles(const TriMesh& mesh, std::span<const CellFrame> f
   const std::size_t F = mesh.faces.size();
   s.max_edge_px.assign(F, 0.0f);
   s.facing.assign(F, 0);
+  s.max_px_per_m.assign(F, 0.0f);
   for (const CellFrame& fr : frames) {
     const Eigen::Matrix3f R = fr.cam_from_world.linear().cast<float>();
     const Eigen::Vector3f t = fr.cam_from_world.translation().cast<float>();
@@ -56,6 +57,10 @@ TriangleSizes MeasureTriangles(const TriMesh& mesh, std::span<const CellFrame> f
       if (!ok || !inside) continue;
       const float e = std::max({(p[1] - p[0]).norm(), (p[2] - p[1]).norm(), (p[0] - p[2]).norm()});
       s.max_edge_px[f] = std::max(s.max_edge_px[f], e);
+      for (int a = 0; a < 3; ++a) {
+        const float world = (mesh.vertices[ix[(a + 1) % 3]] - mesh.vertices[ix[a]]).norm();
+        if (world > 0) s.max_px_per_m[f] = std::max(s.max_px_per_m[f], (p[(a + 1) % 3] - p[a]).norm() / world);
+      }
       if (s.facing[f] < 0xFFFF) ++s.facing[f];
     }
   }

@@ -46,6 +46,7 @@ struct CellBuildStats {
 struct TriangleSizes {
   std::vector<float> max_edge_px;       // over frames where the triangle faces the camera
   std::vector<std::uint16_t> facing;    // frames where it faces the camera, inside the image
+  std::vector<float> max_px_per_m;      // largest pixels per metre along any edge, over those frames
 };
 TriangleSizes MeasureTriangles(const TriMesh& mesh, std::span<const CellFrame> frames);
 

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "common/status.h"
+#include "host/cells/cell_builder.h"
 
 namespace er {
 
@@ -15,38 +16,6 @@ Status ChartOptions::Check() const {
   if (max_faces < 1) return {Code::kInvalidArgument, "chart max_faces must be >= 1"};
   if (!(gutter >= 0 && gutter <= 4)) return {Code::kInvalidArgument, "chart gutter must be in [0, 4]"};
   return Status::Ok();
-}
-
-std::vector<float> FacePixelsPerMetre(const TriMesh& mesh, std::span<const CellFrame> frames) {
-  const std::size_t F = mesh.faces.size();
-  std::vector<float> out(F, 0.0f);
-  std::vector<Eigen::Vector3f> pc(mesh.vertices.size());
-  for (const CellFrame& fr : frames) {
-    const Eigen::Matrix3f R = fr.cam_from_world.linear().cast<float>();
-    const Eigen::Vector3f t = fr.cam_from_world.translation().cast<float>();
-    const Eigen::Vector3f C = fr.cam_from_world.inverse().translation().cast<float>();
-    const Intrinsics& K = fr.intrinsics;
-    for (std::size_t v = 0; v < pc.size(); ++v) pc[v] = R * mesh.vertices[v] + t;
-    for (std::size_t f = 0; f < F; ++f) {
-      const Eigen::Vector3i& ix = mesh.faces[f];
-      const Eigen::Vector3f& v0 = mesh.vertices[ix[0]];
-      if ((mesh.vertices[ix[1]] - v0).cross(mesh.vertices[ix[2]] - v0).dot(C - v0) <= 0) continue;
-      Eigen::Vector2f p[3];
-      bool ok = true, inside = false;
-      for (int a = 0; a < 3 && ok; ++a) {
-        const Eigen::Vector3f& q = pc[ix[a]];
-        ok = q.z() > 1e-6f;
-        p[a] = {static_cast<float>(K.fx * q.x() / q.z() + K.cx), static_cast<float>(K.fy * q.y() / q.z() + K.cy)};
-        inside |= p[a].x() >= 0 && p[a].y() >= 0 && p[a].x() <= K.width && p[a].y() <= K.height;
-      }
-      if (!ok || !inside) continue;
-      for (int e = 0; e < 3; ++e) {
-        const float world = (mesh.vertices[ix[(e + 1) % 3]] - mesh.vertices[ix[e]]).norm();
-        if (world > 0) out[f] = std::max(out[f], (p[(e + 1) % 3] - p[e]).norm() / world);
-      }
-    }
-  }
-  return out;
 }
 
 namespace {
@@ -165,7 +134,7 @@ ChartWeights Chart::ChromaWeights(double u, double v) const {
 ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frames, const ChartOptions& o) {
   ThrowIfError(o.Check());
   const std::size_t F = mesh.faces.size();
-  const std::vector<float> ppm = FacePixelsPerMetre(mesh, frames);
+  const std::vector<float> ppm = MeasureTriangles(mesh, frames).max_px_per_m;
   std::vector<Eigen::Vector3d> normal(F);
   for (std::size_t f = 0; f < F; ++f) {
     const Eigen::Vector3i& ix = mesh.faces[f];

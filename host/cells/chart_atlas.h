@@ -85,9 +85,6 @@ struct ChartAtlas {
   std::vector<std::int32_t> chart_of_face;  // -1: a face no frame sees from its front
 };
 
-// Largest pixels per metre of each face over the frames where it faces the camera (0: never).
-std::vector<float> FacePixelsPerMetre(const TriMesh& mesh, std::span<const CellFrame> frames);
-
 ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frames, const ChartOptions& o);
 
 }  // namespace er

@@ -4,7 +4,7 @@
 
 #include "host/cells/cell_builder.h"
 #include "host/cells/image_sample.h"
-#include "host/cells/ycrcb.h"
+#include "host/cells/cell_row.h"
 
 namespace er {
 
@@ -51,22 +51,11 @@ int WarpChart(const TriMesh& mesh, const RayCaster& caster, const Chart& chart, 
     if (caster.Occluded(C, d, 0.0f, dist * (1.0f - 1e-4f))) continue;
     float rgb[3];
     SampleCubicCovered(image, coverage, x, y, rgb);
-    const YCrCb ycc = RgbToYCrCb(rgb[0], rgb[1], rgb[2]);
-    const int blk = chart.block_of_texel[i];
-    row[i] = ycc.y;
-    known[i] = 1;
-    row[N + blk] += ycc.cr;
-    row[N + B + blk] += ycc.cb;
-    count[blk] += 1.0f;
+    AddTexel(row, known, count.data(), N, B, i, chart.block_of_texel[i], rgb);
     ++visible;
   }
   if (facing_any == 0) return -1;
-  for (int b = 0; b < B; ++b) {
-    if (count[b] <= 0) continue;
-    row[N + b] /= count[b];
-    row[N + B + b] /= count[b];
-    known[N + b] = known[N + B + b] = 1;
-  }
+  FinishChroma(row, known, count.data(), N, B);
   return visible;
 }
 

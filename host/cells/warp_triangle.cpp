@@ -4,7 +4,7 @@
 
 #include "host/cells/cell_builder.h"
 #include "host/cells/image_sample.h"
-#include "host/cells/ycrcb.h"
+#include "host/cells/cell_row.h"
 
 namespace er {
 
@@ -102,22 +102,11 @@ int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const C
         }
         for (int k = 0; k < 3; ++k) rgb[k] /= static_cast<float>(n * n);
       }
-      const YCrCb ycc = RgbToYCrCb(rgb[0], rgb[1], rgb[2]);
-      const int idx = CellLayout::Index(i, j, S), blk = layout.BlockOf(i, j);
-      row[idx] = ycc.y;
-      known[idx] = 1;
-      row[N + blk] += ycc.cr;
-      row[N + B + blk] += ycc.cb;
-      cnt[blk] += 1.0f;
+      AddTexel(row, known, cnt, N, B, CellLayout::Index(i, j, S), layout.BlockOf(i, j), rgb);
       ++visible;
     }
   }
-  for (int b = 0; b < B; ++b) {
-    if (cnt[b] <= 0) continue;
-    row[N + b] /= cnt[b];
-    row[N + B + b] /= cnt[b];
-    known[N + b] = known[N + B + b] = 1;
-  }
+  FinishChroma(row, known, cnt, N, B);
   return visible;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "host/cells/cell_builder.h"
 #include "host/cells/chart_atlas.h"
 #include "host/eigen/model_file.h"
 #include "host/synth/compress_job.h"
@@ -39,7 +40,7 @@ TEST(ChartAtlas, EveryTexelLiesOnAFaceOfItsChartAndAtItsGridPoint) {
   const TriMesh& mesh = c.scene->Mesh();
   const ChartOptions o;
   const ChartAtlas& atlas = Atlas();
-  const std::vector<float> ppm = FacePixelsPerMetre(mesh, c.frames);
+  const std::vector<float> ppm = MeasureTriangles(mesh, c.frames).max_px_per_m;
   ASSERT_EQ(atlas.chart_of_face.size(), mesh.faces.size());
   std::size_t seen = 0;
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
@@ -103,7 +104,9 @@ TEST(ChartAtlas, WeightsReproduceALinearFunctionAcrossTriangleEdges) {
     double sum = 0, value = 0;
     for (int i = 0; i < w.count; ++i) sum += w.weight[i], value += w.weight[i] * y[w.index[i]];
     EXPECT_NEAR(sum, 1.0, 1e-5);
-    if (w.count >= 4) EXPECT_NEAR(value, 3.0 * g.x() - 2.0 * g.y() + 7.0, 1e-3) << "face " << f;
+    if (w.count >= 4) {
+      EXPECT_NEAR(value, 3.0 * g.x() - 2.0 * g.y() + 7.0, 1e-3) << "face " << f;
+    }
     cubic += w.count == 16;
     ++points;
     const ChartWeights wc = ch.ChromaWeights(g.x(), g.y());
