@@ -5,6 +5,7 @@
 #include "host/cells/cell_builder.h"
 #include "host/cells/image_sample.h"
 #include "host/cells/cell_row.h"
+#include "host/cells/frame_view.h"
 
 namespace er {
 
@@ -13,27 +14,19 @@ int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const C
                  std::vector<std::uint8_t>& known, const std::vector<float>* coverage) {
   const Eigen::Vector3i& f = mesh.faces[face];
   const Eigen::Vector3f v0 = mesh.vertices[f[0]], v1 = mesh.vertices[f[1]], v2 = mesh.vertices[f[2]];
-  const Eigen::Matrix3f R = frame.cam_from_world.linear().cast<float>();
-  const Eigen::Vector3f t = frame.cam_from_world.translation().cast<float>();
-  const Eigen::Vector3f C = (frame.cam_from_world.inverse().translation()).cast<float>();
+  const FrameView view(frame);
   const Eigen::Vector3f e1 = v1 - v0, e2 = v2 - v0;
-  if (e1.cross(e2).dot(C - v0) <= 0) return -1;  // back-facing (faces are CCW from outside)
+  if (e1.cross(e2).dot(view.C - v0) <= 0) return -1;  // back-facing (faces are CCW from outside)
 
-  const Intrinsics& K = frame.intrinsics;
-  const float fx = static_cast<float>(K.fx), fy = static_cast<float>(K.fy);
-  const float cx = static_cast<float>(K.cx), cy = static_cast<float>(K.cy);
-  const float W = static_cast<float>(K.width), H = static_cast<float>(K.height);
   Eigen::Vector2f px[3];
   const Eigen::Vector3f* vs[3] = {&v0, &v1, &v2};
   float xmin = 1e30f, xmax = -1e30f, ymin = 1e30f, ymax = -1e30f;
   for (int a = 0; a < 3; ++a) {
-    const Eigen::Vector3f pc = R * *vs[a] + t;
-    if (pc.z() <= 1e-6f) return -1;
-    px[a] = {fx * pc.x() / pc.z() + cx, fy * pc.y() / pc.z() + cy};
+    if (!view.Project(*vs[a], px[a].x(), px[a].y())) return -1;
     xmin = std::min(xmin, px[a].x()), xmax = std::max(xmax, px[a].x());
     ymin = std::min(ymin, px[a].y()), ymax = std::max(ymax, px[a].y());
   }
-  if (xmax < 0 || ymax < 0 || xmin > W || ymin > H) return -1;
+  if (xmax < 0 || ymax < 0 || xmin > view.W || ymin > view.H) return -1;
   const float edge = std::max({(px[1] - px[0]).norm(), (px[2] - px[1]).norm(), (px[0] - px[2]).norm()});
 
   const int S = layout.S, N = layout.texels(), B = layout.blocks(), D = layout.dims();
@@ -60,26 +53,17 @@ int WarpTriangle(const TriMesh& mesh, const RayCaster& caster, int face, const C
     else
       SampleBilinear(image, x, y, out);
   };
+  // A sub-sample of a texel that was seen, so in front of the camera but for a degenerate pose.
   auto project = [&](float b1, float b2, float& x, float& y) {
-    const Eigen::Vector3f P = v0 + b1 * e1 + b2 * e2;
-    const Eigen::Vector3f pc = R * P + t;
-    x = fx * pc.x() / pc.z() + cx;
-    y = fy * pc.y() / pc.z() + cy;
+    if (!view.Project(v0 + b1 * e1 + b2 * e2, x, y)) x = y = -1.0f;
   };
 
   int visible = 0;
   for (int i = 0; i < S; ++i) {
     for (int j = 0; j < S - i; ++j) {
       const float b1 = (static_cast<float>(i) + 1.0f / 3.0f) / Sf, b2 = (static_cast<float>(j) + 1.0f / 3.0f) / Sf;
-      const Eigen::Vector3f P = v0 + b1 * e1 + b2 * e2;
-      const Eigen::Vector3f pc = R * P + t;
-      if (pc.z() <= 1e-6f) continue;
-      const float x = fx * pc.x() / pc.z() + cx, y = fy * pc.y() / pc.z() + cy;
-      if (x < 0 || y < 0 || x > W || y > H) continue;
-      Eigen::Vector3f d = P - C;
-      const float dist = d.norm();
-      d /= dist;
-      if (caster.Occluded(C, d, 0.0f, dist * (1.0f - 1e-4f))) continue;
+      float x, y;
+      if (!view.Sees(caster, v0 + b1 * e1 + b2 * e2, x, y)) continue;
       float rgb[3];
       if (n == 1) {
         sample(x, y, rgb);
