@@ -37,7 +37,8 @@ struct ChartOptions {
   // (k 6.8 at 16, 8.3 at 32 on the default capture) and are partly hidden more often.
   int max_faces = 16;
   // Grid units around the chart's triangles that get texels. 1.42 keeps every bilinear square
-  // whole; 0.8 costs 0.01 of error per pixel for 17 % fewer bytes on the default capture.
+  // whole; on the default capture 0.8 cost 0.01 of error per pixel for 17 % fewer bytes than 1.5,
+  // and 0 costs 0.15 more for 25 % fewer than 0.8.
   double gutter = 0.8;
   ChromaLayout chroma = ChromaLayout::k411;
   Status Check() const;
