@@ -26,7 +26,7 @@ Status CellOptions::Check() const {
   if (threads < 0) return {Code::kInvalidArgument, "threads must be >= 0"};
   if (!(memory_mb >= 16)) return {Code::kInvalidArgument, "memory_mb must be >= 16"};
   if (progress_every < 0) return {Code::kInvalidArgument, "progress_every must be >= 0"};
-  if (cell_size == CellSizeMode::kChart) ER_RETURN_IF_ERROR(chart.Check());
+  if (cell_size == CellSizeMode::kChart) ER_RETURN_IF_ERROR(ChartFor().Check());
   return Status::Ok();
 }
 
