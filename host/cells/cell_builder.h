@@ -19,9 +19,9 @@
 #include "common/mesh.h"
 #include "common/raycast/ray_caster.h"
 #include "host/cells/cell_frames.h"
-#include "host/cells/chart_atlas.h"
 #include "host/cells/cell_layout.h"
 #include "host/cells/cell_options.h"
+#include "host/cells/chart_atlas.h"
 #include "host/eigen/cell_eigen.h"
 #include "host/eigen/compress_cells.h"
 

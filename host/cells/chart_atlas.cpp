@@ -131,18 +131,11 @@ ChartWeights Chart::ChromaWeights(double u, double v) const {
   return WindowWeights(block_at, ba0, bb0, bw, bh, (u - 0.5) * 0.5, (v - 0.5) * 0.5, false);
 }
 
-ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frames, const ChartOptions& o) {
-  ThrowIfError(o.Check());
+namespace {
+
+// Edge-adjacent faces of every face, ascending: the hash map's order must not decide the charts.
+std::vector<std::vector<std::int32_t>> FaceNeighbours(const TriMesh& mesh) {
   const std::size_t F = mesh.faces.size();
-  const std::vector<float> ppm = MeasureTriangles(mesh, frames).max_px_per_m;
-  std::vector<Eigen::Vector3d> normal(F);
-  for (std::size_t f = 0; f < F; ++f) {
-    const Eigen::Vector3i& ix = mesh.faces[f];
-    const Eigen::Vector3d v0 = mesh.vertices[ix[0]].cast<double>();
-    const Eigen::Vector3d n = (mesh.vertices[ix[1]].cast<double>() - v0).cross(mesh.vertices[ix[2]].cast<double>() - v0);
-    normal[f] = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
-  }
-  // Edge-adjacent faces.
   std::unordered_map<std::uint64_t, std::vector<std::int32_t>> by_edge;
   by_edge.reserve(F * 2);
   for (std::size_t f = 0; f < F; ++f)
@@ -155,7 +148,77 @@ ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frame
     for (std::int32_t x : fs)
       for (std::int32_t y : fs)
         if (x != y) adj[x].push_back(y);
-  for (auto& a : adj) std::sort(a.begin(), a.end());  // the map's order must not decide the charts
+  for (auto& a : adj) std::sort(a.begin(), a.end());
+  return adj;
+}
+
+// The texels of a grown chart (members, their plane coordinates in metres, c.h set), its dense
+// texel window and its chroma blocks.
+void PlaceTexels(Chart& c, const std::vector<std::int32_t>& members,
+                 const std::vector<std::array<Eigen::Vector2d, 3>>& uv, const ChartOptions& o) {
+  // Texels: grid points within the gutter of a member, on the member that holds them.
+  std::unordered_map<std::uint64_t, Candidate> found;
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    Eigen::Vector2d q[3];
+    for (int k = 0; k < 3; ++k) q[k] = uv[m][k] / c.h;
+    const double lo_a = std::min({q[0].x(), q[1].x(), q[2].x()}) - o.gutter;
+    const double hi_a = std::max({q[0].x(), q[1].x(), q[2].x()}) + o.gutter;
+    const double lo_b = std::min({q[0].y(), q[1].y(), q[2].y()}) - o.gutter;
+    const double hi_b = std::max({q[0].y(), q[1].y(), q[2].y()}) + o.gutter;
+    for (int b = static_cast<int>(std::ceil(lo_b)); b <= static_cast<int>(std::floor(hi_b)); ++b)
+      for (int a = static_cast<int>(std::ceil(lo_a)); a <= static_cast<int>(std::floor(hi_a)); ++a) {
+        const Eigen::Vector2d p(a, b);
+        double l1 = 0, l2 = 0, d = 0;
+        if (!Barycentric2(q, p, l1, l2)) d = ClosestOnTriangle(q, p, l1, l2);
+        if (d > o.gutter) continue;
+        Candidate& slot = found[Key(a, b)];
+        if (d < slot.dist) {  // members in order: a tie keeps the first
+          slot.dist = d;
+          slot.texel = {members[m], static_cast<float>(std::clamp(l1, 0.0, 1.0)),
+                        static_cast<float>(std::clamp(l2, 0.0, 1.0)), a, b};
+        }
+      }
+  }
+  for (const auto& [k, cand] : found) c.texels.push_back(cand.texel);
+  std::sort(c.texels.begin(), c.texels.end(),
+            [](const ChartTexel& x, const ChartTexel& y) { return x.b != y.b ? x.b < y.b : x.a < y.a; });
+  int amin = 1 << 30, amax = -(1 << 30), bmin = 1 << 30, bmax = -(1 << 30);
+  for (const ChartTexel& t : c.texels)
+    amin = std::min(amin, t.a), amax = std::max(amax, t.a), bmin = std::min(bmin, t.b), bmax = std::max(bmax, t.b);
+  c.a0 = amin, c.b0 = bmin, c.w = amax - amin + 1, c.hgt = bmax - bmin + 1;
+  c.texel_at.assign(static_cast<std::size_t>(c.w) * c.hgt, -1);
+  for (std::size_t t = 0; t < c.texels.size(); ++t)
+    c.texel_at[static_cast<std::size_t>(c.texels[t].b - c.b0) * c.w + (c.texels[t].a - c.a0)] =
+        static_cast<std::int32_t>(t);
+  // Chroma blocks.
+  const bool sub = c.chroma == ChromaLayout::k411;
+  auto block_a = [&](int a) { return sub ? FloorDiv2(a) : a; };
+  c.ba0 = block_a(c.a0), c.bb0 = block_a(c.b0);
+  c.bw = block_a(amax) - c.ba0 + 1, c.bh = block_a(bmax) - c.bb0 + 1;
+  c.block_at.assign(static_cast<std::size_t>(c.bw) * c.bh, -1);
+  c.block_of_texel.resize(c.texels.size());
+  for (std::size_t t = 0; t < c.texels.size(); ++t) {
+    std::int32_t& blk = c.block_at[static_cast<std::size_t>(block_a(c.texels[t].b) - c.bb0) * c.bw +
+                                   (block_a(c.texels[t].a) - c.ba0)];
+    if (blk < 0) blk = c.blocks++;
+    c.block_of_texel[t] = blk;
+  }
+}
+
+}  // namespace
+
+ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frames, const ChartOptions& o) {
+  ThrowIfError(o.Check());
+  const std::size_t F = mesh.faces.size();
+  const std::vector<float> ppm = MeasureTriangles(mesh, frames).max_px_per_m;
+  std::vector<Eigen::Vector3d> normal(F);
+  for (std::size_t f = 0; f < F; ++f) {
+    const Eigen::Vector3i& ix = mesh.faces[f];
+    const Eigen::Vector3d v0 = mesh.vertices[ix[0]].cast<double>();
+    const Eigen::Vector3d n = (mesh.vertices[ix[1]].cast<double>() - v0).cross(mesh.vertices[ix[2]].cast<double>() - v0);
+    normal[f] = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+  }
+  const std::vector<std::vector<std::int32_t>> adj = FaceNeighbours(mesh);
 
   ChartAtlas atlas;
   atlas.chart_of_face.assign(F, -1);
@@ -211,53 +274,7 @@ ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frame
     for (std::int32_t f : members) px = std::max(px, static_cast<double>(ppm[f]) / std::max(0.1, normal[f].dot(n)));
     c.h = o.texel_px / px;
 
-    // Texels: grid points within the gutter of a member, on the member that holds them.
-    std::unordered_map<std::uint64_t, Candidate> found;
-    for (std::size_t m = 0; m < members.size(); ++m) {
-      Eigen::Vector2d q[3];
-      for (int k = 0; k < 3; ++k) q[k] = uv[m][k] / c.h;
-      const double lo_a = std::min({q[0].x(), q[1].x(), q[2].x()}) - o.gutter;
-      const double hi_a = std::max({q[0].x(), q[1].x(), q[2].x()}) + o.gutter;
-      const double lo_b = std::min({q[0].y(), q[1].y(), q[2].y()}) - o.gutter;
-      const double hi_b = std::max({q[0].y(), q[1].y(), q[2].y()}) + o.gutter;
-      for (int b = static_cast<int>(std::ceil(lo_b)); b <= static_cast<int>(std::floor(hi_b)); ++b)
-        for (int a = static_cast<int>(std::ceil(lo_a)); a <= static_cast<int>(std::floor(hi_a)); ++a) {
-          const Eigen::Vector2d p(a, b);
-          double l1 = 0, l2 = 0, d = 0;
-          if (!Barycentric2(q, p, l1, l2)) d = ClosestOnTriangle(q, p, l1, l2);
-          if (d > o.gutter) continue;
-          Candidate& slot = found[Key(a, b)];
-          if (d < slot.dist) {  // members in order: a tie keeps the first
-            slot.dist = d;
-            slot.texel = {members[m], static_cast<float>(std::clamp(l1, 0.0, 1.0)),
-                          static_cast<float>(std::clamp(l2, 0.0, 1.0)), a, b};
-          }
-        }
-    }
-    for (const auto& [k, cand] : found) c.texels.push_back(cand.texel);
-    std::sort(c.texels.begin(), c.texels.end(),
-              [](const ChartTexel& x, const ChartTexel& y) { return x.b != y.b ? x.b < y.b : x.a < y.a; });
-    int amin = 1 << 30, amax = -(1 << 30), bmin = 1 << 30, bmax = -(1 << 30);
-    for (const ChartTexel& t : c.texels)
-      amin = std::min(amin, t.a), amax = std::max(amax, t.a), bmin = std::min(bmin, t.b), bmax = std::max(bmax, t.b);
-    c.a0 = amin, c.b0 = bmin, c.w = amax - amin + 1, c.hgt = bmax - bmin + 1;
-    c.texel_at.assign(static_cast<std::size_t>(c.w) * c.hgt, -1);
-    for (std::size_t t = 0; t < c.texels.size(); ++t)
-      c.texel_at[static_cast<std::size_t>(c.texels[t].b - c.b0) * c.w + (c.texels[t].a - c.a0)] =
-          static_cast<std::int32_t>(t);
-    // Chroma blocks.
-    const bool sub = o.chroma == ChromaLayout::k411;
-    auto block_a = [&](int a) { return sub ? FloorDiv2(a) : a; };
-    c.ba0 = block_a(c.a0), c.bb0 = block_a(c.b0);
-    c.bw = block_a(amax) - c.ba0 + 1, c.bh = block_a(bmax) - c.bb0 + 1;
-    c.block_at.assign(static_cast<std::size_t>(c.bw) * c.bh, -1);
-    c.block_of_texel.resize(c.texels.size());
-    for (std::size_t t = 0; t < c.texels.size(); ++t) {
-      std::int32_t& blk = c.block_at[static_cast<std::size_t>(block_a(c.texels[t].b) - c.bb0) * c.bw +
-                                     (block_a(c.texels[t].a) - c.ba0)];
-      if (blk < 0) blk = c.blocks++;
-      c.block_of_texel[t] = blk;
-    }
+    PlaceTexels(c, members, uv, o);
     atlas.charts.push_back(std::move(c));
   }
   return atlas;

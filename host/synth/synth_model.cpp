@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 namespace er {
 
@@ -66,8 +67,9 @@ std::unique_ptr<SynthModel> SynthModel::Open(Model model, TriMesh mesh) {
       if (s->meta.poses.at(p).light_id != light)
         throw Error("model cell " + std::to_string(cell.cell_id) + " mixes poses of several lights", Code::kDataLoss);
     std::vector<std::int32_t>& of_face = s->cell_of_face_by_light[s->LightIndex(light)];
-    const std::vector<std::int32_t> own{static_cast<std::int32_t>(cell.cell_id)};
-    for (std::int32_t f : charts ? faces_of_chart[cell.cell_id] : own) {
+    const std::int32_t own = static_cast<std::int32_t>(cell.cell_id);  // a triangle cell textures its own face
+    for (std::int32_t f : charts ? std::span<const std::int32_t>(faces_of_chart[cell.cell_id])
+                                 : std::span<const std::int32_t>(&own, 1)) {
       if (of_face[f] >= 0)
         throw Error("two model cells for " + std::string(charts ? "chart " : "triangle ") + std::to_string(cell.cell_id) +
                     " under light " + std::to_string(light), Code::kDataLoss);
