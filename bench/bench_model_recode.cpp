@@ -9,12 +9,10 @@
 
 #include "host/eigen/model_file.h"
 
-int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: bench_model_recode MODEL.etex\n");
-    return 2;
-  }
-  const er::Model m = er::ReadModel(argv[1]);
+namespace {
+
+int Run(const char* path) {
+  const er::Model m = er::ReadModel(path);
   double values = 0;
   for (const auto& c : m.cells) values += double(c.basis.rows()) * c.basis.dims();
   struct Mode { const char* name; const char* quant; int mean_bits, v_bits, g_bits; double quant_error = 0; };
@@ -23,8 +21,8 @@ int main(int argc, char** argv) {
                         {"q8 mean16 G16", "q8", 16, -1, 16}, {"q8 qe0.25", "q8", -1, -1, -1, 0.25},
                         {"q8 qe0.5", "q8", -1, -1, -1, 0.5}, {"q8 qe1", "q8", -1, -1, -1, 1.0},
                         {"q16 qe0.5", "q16", -1, -1, -1, 0.5}};
-  std::printf("{\"input\": \"%s\", \"input_bytes\": %zu, \"cells\": %zu, \"values\": %.0f, \"modes\": [", argv[1],
-              static_cast<std::size_t>(std::filesystem::file_size(argv[1])), m.cells.size(), values);
+  std::printf("{\"input\": \"%s\", \"input_bytes\": %zu, \"cells\": %zu, \"values\": %.0f, \"modes\": [",
+              path, static_cast<std::size_t>(std::filesystem::file_size(path)), m.cells.size(), values);
   bool first = true;
   for (const Mode& mode : modes) {
     er::ModelWriteOptions o;
@@ -44,4 +42,24 @@ int main(int argc, char** argv) {
   }
   std::printf("]}\n");
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string arg = argc == 2 ? argv[1] : "";
+  if (arg == "--help" || arg == "-h") {
+    std::printf("usage: bench_model_recode MODEL.etex\n");
+    return 0;
+  }
+  if (argc != 2 || arg.empty() || arg[0] == '-') {
+    std::fprintf(stderr, "usage: bench_model_recode MODEL.etex\n");
+    return 2;
+  }
+  try {
+    return Run(argv[1]);
+  } catch (const std::exception& e) {  // a bad model file: its message, not an abort
+    std::fprintf(stderr, "bench_model_recode: %s\n", e.what());
+    return 1;
+  }
 }

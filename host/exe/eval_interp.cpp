@@ -1,5 +1,6 @@
 // etex eval-interp DATASET --mesh M --poses P [--train-step 12] [--test-step 3] [--method cubic]
-//   [--json]: held-out interpolation against two image-based baselines (host/synth/eval_interp.h).
+//   [--json] [compress's cell and model options]: held-out interpolation against two image-based
+//   baselines (host/synth/eval_interp.h).
 #include <cstdio>
 #include <filesystem>
 
@@ -7,13 +8,15 @@
 #include "common/log.h"
 #include "host/cells/cell_frames.h"
 #include "host/exe/commands.h"
+#include "host/exe/model_cli.h"
 #include "host/synth/eval_interp.h"
 
 namespace er {
 
 int RunEvalInterp(int argc, char** argv) {
   EvalInterpOptions o;
-  std::string dataset, mesh_path, poses_path, work, method = "cubic", quant = "q8", log_level = "info";
+  std::string dataset, mesh_path, poses_path, work, method = "cubic", log_level = "info";
+  ModelCli model;
   int light = -1;
   bool json = false;
   CLI::App app{"Compress only the frames every --train-step degrees, synthesise the held-out frames every "
@@ -27,15 +30,14 @@ int RunEvalInterp(int argc, char** argv) {
   app.add_option("--train-step", o.train_step_deg, "degrees between training frames")->capture_default_str();
   app.add_option("--test-step", o.test_step_deg, "degrees between evaluated frames")->capture_default_str();
   app.add_option("--method", method, "interpolation: linear | cubic")->capture_default_str();
-  app.add_option("--eigenratio", o.compress.compress.eigen.eigenratio, "eigen ratio threshold T")->capture_default_str();
-  app.add_option("--quant", quant, "model storage: f32 | f32z | q16 | q8")->capture_default_str();
+  model.Add(app, o.compress);
   app.add_option("--light", light, "light id of the colour frames (-1: the only one)")->capture_default_str();
   app.add_option("--work", work, "folder for the training model (default DATASET/etex/eval-interp)");
   app.add_option("--threads", o.threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_flag("--json", json, "print the result as one JSON object (also written to WORK/eval-interp.json)");
   if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   o.method = ParseInterpMethod(method);
-  o.compress.write.encoding = ParseModelEncoding(quant);
+  model.Apply(o.compress);
   o.compress.compress.threads = o.compress.cells.threads = o.threads;
   if (work.empty()) work = (std::filesystem::path(dataset) / "etex" / "eval-interp").string();
   o.compress.out = (std::filesystem::path(work) / "train.etex").string();

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "host/eigen/model_file.h"
 #include "host/synth/eval_interp.h"
 #include "host/synth/image_error.h"
 #include "host/synth/view_reproject.h"
@@ -95,6 +96,33 @@ TEST(EvalInterp, InterpolationGivesFinitePsnrAndBeatsAWrongBaseline) {
   std::printf("wrong baseline: PSNR %.2f dB, error per pixel %.3f\n", wrong.PsnrDb(), wrong.ErrorPerPixel());
   EXPECT_GT(j["psnr_interp_db"].get<double>(), wrong.PsnrDb() + 3.0);
   EXPECT_LT(j["error_per_pixel_interp"].get<double>(), wrong.ErrorPerPixel());
+}
+
+// The held-out run with chart cells (`etex eval-interp --cell-size chart`): its synthesis regrows
+// the training model's charts, so the held-out frames come out as well as with triangle cells.
+TEST(EvalInterp, ChartCellsInterpolateAsWellAsTriangleCells) {
+  const test::SimCapture& c = test::SmallSimCapture(24, 15.0);
+  test::TempFolder tmp;
+  const std::string mesh = tmp.path() + "/mesh.ply";
+  ASSERT_TRUE(WriteMeshPly(mesh, c.scene->Mesh()).ok());
+  const EvalInterpOptions tri = Options(tmp.path());
+  EvalInterpOptions chart = Options(tmp.path());
+  chart.compress.cells.cell_size = CellSizeMode::kChart;
+  chart.compress.cells.texel_px = 0.85;
+  chart.compress.cells.min_visible = 0.1;
+  ASSERT_TRUE(chart.Check().ok());
+  const auto load = [&](std::size_t i) { return c.images[i]; };
+  const nlohmann::json jt = RunEvalInterp(c.scene->Mesh(), mesh, c.frames, load, tri);
+  const nlohmann::json jc = RunEvalInterp(c.scene->Mesh(), mesh, c.frames, load, chart);
+  std::printf("held out: triangle cells %.2f dB, chart cells %.2f dB, nearest view %.2f dB\n",
+              jt["psnr_interp_db"].get<double>(), jc["psnr_interp_db"].get<double>(),
+              jc["psnr_nearest_db"].get<double>());
+  EXPECT_EQ(jc["frames"].get<int>(), 18);
+  const Model m = ReadModel(chart.compress.out);
+  EXPECT_EQ(m.meta.value("cell_size", nlohmann::json()).value("mode", ""), "chart");
+  EXPECT_GT(jc["psnr_interp_db"].get<double>(), jt["psnr_interp_db"].get<double>() - 1.0);
+  EXPECT_EQ(jc["psnr_nearest_db"].get<double>(), jt["psnr_nearest_db"].get<double>())
+      << "the baselines do not depend on the cells";
 }
 
 // The re-projection itself: a view re-projected from its own image gives that image back on the

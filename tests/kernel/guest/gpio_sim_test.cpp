@@ -10,7 +10,6 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
-#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <thread>
@@ -130,14 +129,30 @@ TEST(GuestGpio, StepperDrivesStepDirEnableOnGpioSim) {
   ASSERT_EQ(static_cast<long long>(rising.size()), steps) << "STEP rising edges the kernel made";
   EXPECT_EQ(table.Position(), steps);
 
-  // The ramp: the kernel saw the planned spacing. Each edge is compared with the plan relative to
-  // the first edge; the sampler and the emulated CPU add jitter, so the bounds are milliseconds.
-  std::vector<double> err_ms;
-  for (std::size_t i = 0; i < rising.size(); ++i)
-    err_ms.push_back(std::abs(static_cast<double>((rising[i] - rising[0]) - (plan[i] - plan[0]))) / 1e6);
+  // The ramp: the kernel saw the planned spacing. Each edge's lag behind the plan is compared with
+  // the median lag, not with the first edge's: measured from the first edge, one late first pulse
+  // put all 49 others 2.8 ms off the plan (yet within 0.07 ms of each other), and 12 ms off on a
+  // loaded host. The sampler and the emulated CPU add jitter, so the bounds are milliseconds.
+  std::vector<double> lag_ms, err_ms, gap_err_ms;
+  for (std::size_t i = 0; i < rising.size(); ++i) {
+    lag_ms.push_back(static_cast<double>(rising[i] - plan[i]) / 1e6);
+    if (i > 0)
+      gap_err_ms.push_back(std::abs(static_cast<double>((rising[i] - rising[i - 1]) - (plan[i] - plan[i - 1]))) / 1e6);
+  }
+  std::vector<double> sorted_lag = lag_ms;
+  std::sort(sorted_lag.begin(), sorted_lag.end());
+  const double median_lag = sorted_lag[sorted_lag.size() / 2];
+  for (double l : lag_ms) err_ms.push_back(std::abs(l - median_lag));
   std::sort(err_ms.begin(), err_ms.end());
-  EXPECT_LT(err_ms[err_ms.size() / 2], 5.0) << "median |edge - plan| (ms)";
-  EXPECT_LT(err_ms.back(), 40.0) << "worst |edge - plan| (ms)";
+  std::sort(gap_err_ms.begin(), gap_err_ms.end());
+  // In the group's gtest JSON (build/kernel-share/gpio/out/gpio.json), to see the margin on a loaded host.
+  RecordProperty("edge_median_ms", std::to_string(err_ms[err_ms.size() / 2]));
+  RecordProperty("edge_worst_ms", std::to_string(err_ms.back()));
+  RecordProperty("interval_median_ms", std::to_string(gap_err_ms[gap_err_ms.size() / 2]));
+  RecordProperty("interval_worst_ms", std::to_string(gap_err_ms.back()));
+  RecordProperty("first_lag_ms", std::to_string(lag_ms[0] - median_lag));
+  EXPECT_LT(err_ms[err_ms.size() / 2], 5.0) << "median |edge lag - median lag| (ms)";
+  EXPECT_LT(err_ms.back(), 40.0) << "worst |edge lag - median lag| (ms)";
   const double first_ms = static_cast<double>(rising[1] - rising[0]) / 1e6;
   const double mid_ms = static_cast<double>(rising[steps / 2 + 1] - rising[steps / 2]) / 1e6;
   EXPECT_GT(first_ms, 1.5 * mid_ms) << "accelerating: the first interval is the longest";
