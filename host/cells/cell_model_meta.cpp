@@ -17,7 +17,8 @@ nlohmann::json CellModelMeta::ToJson() const {
   nlohmann::json size = {{"mode", CellSizeModeName(cell_size)}, {"texel_px", texel_px},
                          {"max_side", max_side}, {"fixed_side", fixed_side}};
   if (cell_size == CellSizeMode::kChart)
-    size["chart"] = {{"normal_dot", chart.normal_dot}, {"max_faces", chart.max_faces}, {"gutter", chart.gutter}};
+    size["chart"] = {{"normal_dot", chart.normal_dot}, {"max_faces", chart.max_faces}, {"gutter", chart.gutter},
+                     {"rim", chart.rim}};
   return {{"format", kCellModelFormat},
           {"mesh", {{"path", mesh_path}, {"crc32c", mesh_crc32c}, {"bytes", mesh_bytes}, {"faces", faces}}},
           {"layout", {{"grid", "right-triangle"}, {"texel", "((i+1/3)/S, (j+1/3)/S)"},
@@ -52,6 +53,7 @@ CellModelMeta CellModelMeta::FromJson(const nlohmann::json& j) {
       m.chart.normal_dot = c.at("normal_dot").get<double>();
       m.chart.max_faces = c.at("max_faces").get<int>();
       m.chart.gutter = c.at("gutter").get<double>();
+      m.chart.rim = c.value("rim", 0.0);  // models before the rim have none
       m.chart.texel_px = m.texel_px;
       m.chart.chroma = m.chroma;
       if (Status s = m.chart.Check(); !s.ok()) throw Error("model meta: cell_size.chart: " + s.message(), Code::kDataLoss);

@@ -6,7 +6,7 @@
 //    "layout": {"grid": "right-triangle", "texel": "((i+1/3)/S, (j+1/3)/S)", "chroma": "411",
 //               "row": "Y[N] Cr[B] Cb[B]", "colour": "YCrCb BT.601 full range"},
 //    "cell_size": {"mode": "fixed"|"adaptive"|"chart", "texel_px", "max_side", "fixed_side",
-//                  chart mode: "chart": {"normal_dot", "max_faces", "gutter"}},
+//                  chart mode: "chart": {"normal_dot", "max_faces", "gutter", "rim" (0 when absent)}},
 //    "lights": [ids], "light_id" (the first of lights, for readers older than "lights"),
 //    "dataset", "poses": [{"seq", "file", "light_id", "table_angle_deg", "cam_from_world",
 //    "intrinsics"}], "options": {...}}

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
+#include <unordered_set>
 #include <unordered_map>
 
 #include "common/status.h"
@@ -15,6 +17,7 @@ Status ChartOptions::Check() const {
   if (!(normal_dot >= 0 && normal_dot < 1)) return {Code::kInvalidArgument, "chart normal_dot must be in [0, 1)"};
   if (max_faces < 1) return {Code::kInvalidArgument, "chart max_faces must be >= 1"};
   if (!(gutter >= 0 && gutter <= 4)) return {Code::kInvalidArgument, "chart gutter must be in [0, 4]"};
+  if (!(rim >= 0 && rim <= 4)) return {Code::kInvalidArgument, "chart rim must be in [0, 4]"};
   return Status::Ok();
 }
 
@@ -62,16 +65,17 @@ struct Candidate {
 };
 
 // Bilinear (renormalised over the points present) or Catmull-Rom bicubic (all 16 present)
-// weights on a dense window of indices.
+// weights on a dense window of indices; indices >= limit count as absent.
 ChartWeights WindowWeights(const std::vector<std::int32_t>& at, int x0, int y0, int w, int h, double u, double v,
-                           bool cubic) {
+                           bool cubic, std::int32_t limit) {
   ChartWeights out;
   const int i0 = static_cast<int>(std::floor(u)), j0 = static_cast<int>(std::floor(v));
   const double fx = u - i0, fy = v - j0;
   auto index = [&](int i, int j) -> std::int32_t {
     const int x = i - x0, y = j - y0;
     if (x < 0 || y < 0 || x >= w || y >= h) return -1;
-    return at[static_cast<std::size_t>(y) * w + x];
+    const std::int32_t id = at[static_cast<std::size_t>(y) * w + x];
+    return id < limit ? id : -1;
   };
   if (cubic) {
     bool all = true;
@@ -122,14 +126,28 @@ ChartWeights WindowWeights(const std::vector<std::int32_t>& at, int x0, int y0, 
 
 }  // namespace
 
-ChartWeights Chart::LumaWeights(double u, double v) const {
-  return WindowWeights(texel_at, a0, b0, w, hgt, u, v, true);
+namespace {
+
+constexpr std::int32_t kAll = std::numeric_limits<std::int32_t>::max();
+
+ChartWeights Chroma(const Chart& c, double u, double v, std::int32_t limit) {
+  if (c.chroma == ChromaLayout::k444) return WindowWeights(c.block_at, c.ba0, c.bb0, c.bw, c.bh, u, v, false, limit);
+  return WindowWeights(c.block_at, c.ba0, c.bb0, c.bw, c.bh, (u - 0.5) * 0.5, (v - 0.5) * 0.5, false, limit);
 }
 
-ChartWeights Chart::ChromaWeights(double u, double v) const {
-  if (chroma == ChromaLayout::k444) return WindowWeights(block_at, ba0, bb0, bw, bh, u, v, false);
-  return WindowWeights(block_at, ba0, bb0, bw, bh, (u - 0.5) * 0.5, (v - 0.5) * 0.5, false);
+}  // namespace
+
+ChartWeights Chart::LumaWeights(double u, double v) const {
+  return WindowWeights(texel_at, a0, b0, w, hgt, u, v, true, kAll);
 }
+
+ChartWeights Chart::ChromaWeights(double u, double v) const { return Chroma(*this, u, v, kAll); }
+
+ChartWeights Chart::StoredLumaWeights(double u, double v) const {
+  return WindowWeights(texel_at, a0, b0, w, hgt, u, v, true, static_cast<std::int32_t>(texels.size()));
+}
+
+ChartWeights Chart::StoredChromaWeights(double u, double v) const { return Chroma(*this, u, v, blocks); }
 
 namespace {
 
@@ -150,6 +168,45 @@ std::vector<std::vector<std::int32_t>> FaceNeighbours(const TriMesh& mesh) {
         if (x != y) adj[x].push_back(y);
   for (auto& a : adj) std::sort(a.begin(), a.end());
   return adj;
+}
+
+// The dense windows of a chart's stored texels and rim: texel_at (stored t, then N + r), the chroma
+// blocks (stored ones numbered in texel order, then the rim's own) and block_at.
+void IndexWindows(Chart& c) {
+  const std::int32_t N = static_cast<std::int32_t>(c.texels.size());
+  int amin = 1 << 30, amax = -(1 << 30), bmin = 1 << 30, bmax = -(1 << 30);
+  auto extend = [&](int a, int b) {
+    amin = std::min(amin, a), amax = std::max(amax, a), bmin = std::min(bmin, b), bmax = std::max(bmax, b);
+  };
+  for (const ChartTexel& t : c.texels) extend(t.a, t.b);
+  for (const RimTexel& t : c.rim) extend(t.a, t.b);
+  c.a0 = amin, c.b0 = bmin, c.w = amax - amin + 1, c.hgt = bmax - bmin + 1;
+  c.texel_at.assign(static_cast<std::size_t>(c.w) * c.hgt, -1);
+  auto at = [&](int a, int b) -> std::int32_t& { return c.texel_at[static_cast<std::size_t>(b - c.b0) * c.w + (a - c.a0)]; };
+  for (std::int32_t t = 0; t < N; ++t) at(c.texels[t].a, c.texels[t].b) = t;
+  for (std::size_t r = 0; r < c.rim.size(); ++r) at(c.rim[r].a, c.rim[r].b) = N + static_cast<std::int32_t>(r);
+  // Chroma blocks.
+  const bool sub = c.chroma == ChromaLayout::k411;
+  auto block_a = [&](int a) { return sub ? FloorDiv2(a) : a; };
+  c.ba0 = block_a(c.a0), c.bb0 = block_a(c.b0);
+  c.bw = block_a(amax) - c.ba0 + 1, c.bh = block_a(bmax) - c.bb0 + 1;
+  c.block_at.assign(static_cast<std::size_t>(c.bw) * c.bh, -1);
+  auto block = [&](int a, int b) -> std::int32_t& {
+    return c.block_at[static_cast<std::size_t>(block_a(b) - c.bb0) * c.bw + (block_a(a) - c.ba0)];
+  };
+  c.blocks = 0;
+  c.block_of_texel.resize(c.texels.size());
+  for (std::int32_t t = 0; t < N; ++t) {
+    std::int32_t& blk = block(c.texels[t].a, c.texels[t].b);
+    if (blk < 0) blk = c.blocks++;
+    c.block_of_texel[t] = blk;
+  }
+  c.rim_blocks = 0;
+  for (RimTexel& t : c.rim) {
+    std::int32_t& blk = block(t.a, t.b);
+    if (blk < 0) blk = c.blocks + c.rim_blocks++;
+    t.block = blk >= c.blocks ? blk - c.blocks : -1;
+  }
 }
 
 // The texels of a grown chart (members, their plane coordinates in metres, c.h set), its dense
@@ -182,29 +239,107 @@ void PlaceTexels(Chart& c, const std::vector<std::int32_t>& members,
   for (const auto& [k, cand] : found) c.texels.push_back(cand.texel);
   std::sort(c.texels.begin(), c.texels.end(),
             [](const ChartTexel& x, const ChartTexel& y) { return x.b != y.b ? x.b < y.b : x.a < y.a; });
-  int amin = 1 << 30, amax = -(1 << 30), bmin = 1 << 30, bmax = -(1 << 30);
-  for (const ChartTexel& t : c.texels)
-    amin = std::min(amin, t.a), amax = std::max(amax, t.a), bmin = std::min(bmin, t.b), bmax = std::max(bmax, t.b);
-  c.a0 = amin, c.b0 = bmin, c.w = amax - amin + 1, c.hgt = bmax - bmin + 1;
-  c.texel_at.assign(static_cast<std::size_t>(c.w) * c.hgt, -1);
-  for (std::size_t t = 0; t < c.texels.size(); ++t)
-    c.texel_at[static_cast<std::size_t>(c.texels[t].b - c.b0) * c.w + (c.texels[t].a - c.a0)] =
-        static_cast<std::int32_t>(t);
-  // Chroma blocks.
-  const bool sub = c.chroma == ChromaLayout::k411;
-  auto block_a = [&](int a) { return sub ? FloorDiv2(a) : a; };
-  c.ba0 = block_a(c.a0), c.bb0 = block_a(c.b0);
-  c.bw = block_a(amax) - c.ba0 + 1, c.bh = block_a(bmax) - c.bb0 + 1;
-  c.block_at.assign(static_cast<std::size_t>(c.bw) * c.bh, -1);
-  c.block_of_texel.resize(c.texels.size());
-  for (std::size_t t = 0; t < c.texels.size(); ++t) {
-    std::int32_t& blk = c.block_at[static_cast<std::size_t>(block_a(c.texels[t].b) - c.bb0) * c.bw +
-                                   (block_a(c.texels[t].a) - c.ba0)];
-    if (blk < 0) blk = c.blocks++;
-    c.block_of_texel[t] = blk;
-  }
+  IndexWindows(c);
 }
 
+// 3-D closest point of the triangle (a, b, c) to p (Ericson, Real-Time Collision Detection,
+// 5.1.5): a few candidate faces per rim texel do not warrant a scene query.
+Eigen::Vector3d ClosestOnTriangle3(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                   const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Every chart's rim (ChartOptions::rim): the grid points within `rim` grid units of a member that
+// hold no stored texel, each read on the nearest face of a neighbouring chart.
+void PlaceRims(ChartAtlas& atlas, const TriMesh& mesh, const ChartOptions& o) {
+  if (!(o.rim > 0)) return;
+  const std::size_t F = mesh.faces.size();
+  std::vector<std::vector<std::int32_t>> faces_of_chart(atlas.charts.size()), faces_of_vertex(mesh.vertices.size());
+  for (std::size_t f = 0; f < F; ++f) {
+    if (atlas.chart_of_face[f] >= 0) faces_of_chart[atlas.chart_of_face[f]].push_back(static_cast<std::int32_t>(f));
+    for (int k = 0; k < 3; ++k) faces_of_vertex[mesh.faces[f][k]].push_back(static_cast<std::int32_t>(f));
+  }
+  auto vertex = [&](std::int32_t f, int k) { return mesh.vertices[mesh.faces[f][k]].cast<double>(); };
+  for (std::size_t ci = 0; ci < atlas.charts.size(); ++ci) {
+    Chart& c = atlas.charts[ci];
+    const std::vector<std::int32_t>& members = faces_of_chart[ci];
+    // Faces that share a vertex with a member: the members themselves, and the neighbours.
+    std::vector<std::int32_t> near;
+    for (std::int32_t m : members)
+      for (int k = 0; k < 3; ++k)
+        for (std::int32_t g : faces_of_vertex[mesh.faces[m][k]])
+          if (atlas.chart_of_face[g] >= 0) near.push_back(g);
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    auto stored = [&](int a, int b) {
+      const int x = a - c.a0, y = b - c.b0;
+      return x >= 0 && y >= 0 && x < c.w && y < c.hgt && c.texel_at[static_cast<std::size_t>(y) * c.w + x] >= 0;
+    };
+    std::unordered_set<std::uint64_t> seen;
+    std::vector<std::pair<int, int>> points;
+    for (std::int32_t m : members) {
+      Eigen::Vector2d q[3];
+      for (int k = 0; k < 3; ++k) q[k] = c.Grid(vertex(m, k));
+      const double lo_a = std::min({q[0].x(), q[1].x(), q[2].x()}) - o.rim;
+      const double hi_a = std::max({q[0].x(), q[1].x(), q[2].x()}) + o.rim;
+      const double lo_b = std::min({q[0].y(), q[1].y(), q[2].y()}) - o.rim;
+      const double hi_b = std::max({q[0].y(), q[1].y(), q[2].y()}) + o.rim;
+      for (int b = static_cast<int>(std::ceil(lo_b)); b <= static_cast<int>(std::floor(hi_b)); ++b)
+        for (int a = static_cast<int>(std::ceil(lo_a)); a <= static_cast<int>(std::floor(hi_a)); ++a) {
+          if (stored(a, b) || seen.count(Key(a, b))) continue;
+          double l1 = 0, l2 = 0;
+          const Eigen::Vector2d p(a, b);
+          if (!Barycentric2(q, p, l1, l2) && ClosestOnTriangle(q, p, l1, l2) > o.rim) continue;
+          seen.insert(Key(a, b));
+          points.emplace_back(b, a);
+        }
+    }
+    std::sort(points.begin(), points.end());
+    for (const auto& [b, a] : points) {
+      RimTexel t;
+      t.a = a, t.b = b;
+      const Eigen::Vector3d X = c.origin + c.h * (a * c.t1 + b * c.t2);
+      double best = 1e300;
+      std::int32_t best_face = -1;
+      Eigen::Vector3d best_point = X;
+      for (std::int32_t g : near) {
+        const Eigen::Vector3d Y = ClosestOnTriangle3(X, vertex(g, 0), vertex(g, 1), vertex(g, 2));
+        const double d = (Y - X).squaredNorm();
+        if (d < best) best = d, best_face = g, best_point = Y;
+      }
+      // A member nearest (the surface folds back under the plane) or no neighbour within reach:
+      // the chart's own texels.
+      if (best_face >= 0 && atlas.chart_of_face[best_face] != static_cast<std::int32_t>(ci) &&
+          std::sqrt(best) <= (o.rim + 1) * c.h) {
+        t.face = best_face;
+        t.point = best_point.cast<float>();
+      }
+      double nearest = 1e300;
+      for (std::size_t i = 0; i < c.texels.size(); ++i) {
+        const double d = std::hypot(c.texels[i].a - a, c.texels[i].b - b);
+        if (d < nearest) nearest = d, t.nearest = static_cast<std::int32_t>(i);
+      }
+      c.rim.push_back(t);
+    }
+    IndexWindows(c);
+  }
+}
 }  // namespace
 
 ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frames, const ChartOptions& o) {
@@ -277,6 +412,7 @@ ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frame
     PlaceTexels(c, members, uv, o);
     atlas.charts.push_back(std::move(c));
   }
+  PlaceRims(atlas, mesh, o);
   return atlas;
 }
 

@@ -8,8 +8,10 @@
 // a surface point P sits at grid coordinates (u, v) = ((P - origin).t1 / h, (P - origin).t2 / h),
 // and texel (a, b) at grid point (a, b). A texel belongs to the chart when its grid point lies
 // within `gutter` grid units of one of the chart's triangles; its surface point is the grid point
-// lifted onto the triangle that contains it, else the closest point of the nearest such triangle
-// (the gutter: it keeps every bilinear footprint of the chart whole).
+// lifted onto the triangle that contains it, else the closest point of the nearest such triangle.
+// Around the stored texels lies the rim (`rim` grid units): synthesis reads each rim texel on the
+// neighbouring chart, so a filter at a chart's edge stays whole and the strip along an edge
+// between two charts is stored once, not in both (the default: gutter 0, rim 2).
 // h = texel_px / (largest pixels per metre of any of the chart's triangles in any frame, over the
 // cosine of its tilt from the plane).
 // Row layout: [Y(N texels), Cr(B blocks), Cb(B blocks)], texels in grid raster order; 4:1:1
@@ -17,6 +19,7 @@
 // 2B + 0.5); with 4:4:4 a block is a texel.
 // Charts are a pure function of the mesh, the model's pose table and the options, so a model
 // stores none of this: synthesis rebuilds it (and checks every cell's D against it).
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -31,15 +34,20 @@
 namespace er {
 
 struct ChartOptions {
-  double texel_px = 0.85;   // texel spacing in pixels at a triangle's largest projection
+  double texel_px = 0.8;    // texel spacing in pixels at a triangle's largest projection
   double normal_dot = 0.8;  // a triangle joins a chart when its normal . the seed's >= this
   // Triangles per chart at most: larger charts share G over more texels but need more dimensions
   // (k 6.8 at 16, 8.3 at 32 on the default capture) and are partly hidden more often.
   int max_faces = 16;
-  // Grid units around the chart's triangles that get texels. 1.42 keeps every bilinear square
-  // whole; on the default capture 0.8 cost 0.01 of error per pixel for 17 % fewer bytes than 1.5,
-  // and 0 costs 0.15 more for 25 % fewer than 0.8.
-  double gutter = 0.8;
+  // Grid units around the chart's triangles that get stored texels. On the default capture
+  // (texels of 0.85 px): without a rim, 0.8 cost 0.01 of error per pixel for 17 % fewer bytes than
+  // 1.5, and 0 cost 0.15 more for 25 % fewer than 0.8. With the rim, 0 costs 0.06 more than 0.8
+  // for those 25 %: the strip along every edge between two charts is no longer stored twice.
+  double gutter = 0.0;
+  // Grid units beyond the stored texels whose values synthesis borrows from the neighbouring
+  // chart at the same surface point, so a filter at a chart's rim stays whole (0: none; 2 keeps
+  // every bicubic footprint whole). Costs no bytes: a model records it, and synthesis regrows it.
+  double rim = 2.0;
   ChromaLayout chroma = ChromaLayout::k411;
   Status Check() const;
 };
@@ -48,6 +56,18 @@ struct ChartTexel {
   std::int32_t face = -1;
   float b1 = 0, b2 = 0;  // barycentrics of v1, v2 on `face`
   std::int32_t a = 0, b = 0;
+};
+
+// A texel synthesis adds around a chart's stored ones (ChartOptions::rim). Its value is the
+// stored field of the chart that textures `face`, at `point` (the surface point nearest the grid
+// point); when that chart has no row at a pose, or `face` is -1 (no neighbour near enough), the
+// chart's own nearest stored texel's.
+struct RimTexel {
+  std::int32_t a = 0, b = 0;
+  std::int32_t face = -1;
+  Eigen::Vector3f point = Eigen::Vector3f::Zero();
+  std::int32_t nearest = 0;  // the chart's own stored texel nearest the grid point
+  std::int32_t block = -1;   // its rim chroma block, -1 when its 2 x 2 block holds a stored texel
 };
 
 // Up to 16 texels (cubic) or 4 (bilinear, at the chart's border) and their weights.
@@ -68,7 +88,11 @@ struct Chart {
   std::vector<std::int32_t> block_at;  // bw x bh, block index or -1
   int blocks = 0;
   ChromaLayout chroma = ChromaLayout::k411;
+  // Synthesis only: texel_at holds N + r for rim texel r, block_at blocks + q for rim block q.
+  std::vector<RimTexel> rim;
+  int rim_blocks = 0;
 
+  // The stored row's length (the rim is not stored).
   int dims() const { return static_cast<int>(texels.size()) + 2 * blocks; }
   // Grid coordinates of a surface point.
   Eigen::Vector2d Grid(const Eigen::Vector3d& p) const {
@@ -77,8 +101,12 @@ struct Chart {
   }
   // Weights of Y texels / chroma blocks at grid coordinates (u, v): Catmull-Rom bicubic where
   // all 16 texels exist, else bilinear over the ones of the 4 that exist.
+  // Indices run over the stored texels then the rim (ExtendRow's layout).
   ChartWeights LumaWeights(double u, double v) const;
   ChartWeights ChromaWeights(double u, double v) const;
+  // The same over the stored texels / blocks alone.
+  ChartWeights StoredLumaWeights(double u, double v) const;
+  ChartWeights StoredChromaWeights(double u, double v) const;
 };
 
 struct ChartAtlas {
@@ -87,5 +115,50 @@ struct ChartAtlas {
 };
 
 ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frames, const ChartOptions& o);
+
+// The synthesised row of chart `c` (`row`, its stored layout) extended by its rim: y holds N + R
+// Y values, cr and cb B + rim_blocks values each, in LumaWeights' / ChromaWeights' index order.
+// source(face) is the synthesised row of the chart that textures `face` at this pose, or null.
+template <class Source>
+void ExtendRow(const ChartAtlas& atlas, const Chart& c, const float* row, const Source& source, float* y, float* cr,
+               float* cb);
+
+template <class Source>
+void ExtendRow(const ChartAtlas& atlas, const Chart& c, const float* row, const Source& source, float* y, float* cr,
+               float* cb) {
+  const int N = static_cast<int>(c.texels.size()), B = c.blocks;
+  std::copy(row, row + N, y);
+  std::copy(row + N, row + N + B, cr);
+  std::copy(row + N + B, row + N + 2 * B, cb);
+  std::fill(cr + B, cr + B + c.rim_blocks, 0.0f);
+  std::fill(cb + B, cb + B + c.rim_blocks, 0.0f);
+  std::vector<int> in_block(static_cast<std::size_t>(c.rim_blocks), 0);
+  for (std::size_t r = 0; r < c.rim.size(); ++r) {
+    const RimTexel& t = c.rim[r];
+    const int own_block = c.block_of_texel[t.nearest];
+    float vy = row[t.nearest], vr = row[N + own_block], vb = row[N + B + own_block];
+    const float* src = t.face >= 0 ? source(t.face) : nullptr;
+    if (src) {
+      const Chart& from = atlas.charts[atlas.chart_of_face[t.face]];
+      const int n = static_cast<int>(from.texels.size()), b = from.blocks;
+      const Eigen::Vector2d g = from.Grid(t.point.cast<double>());
+      const ChartWeights wy = from.StoredLumaWeights(g.x(), g.y());
+      const ChartWeights wc = from.StoredChromaWeights(g.x(), g.y());
+      if (wy.count > 0 && wc.count > 0) {
+        vy = vr = vb = 0;
+        for (int i = 0; i < wy.count; ++i) vy += wy.weight[i] * src[wy.index[i]];
+        for (int i = 0; i < wc.count; ++i)
+          vr += wc.weight[i] * src[n + wc.index[i]], vb += wc.weight[i] * src[n + b + wc.index[i]];
+      }
+    }
+    y[N + r] = vy;
+    if (t.block < 0) continue;
+    cr[B + t.block] += vr;
+    cb[B + t.block] += vb;
+    ++in_block[t.block];
+  }
+  for (int q = 0; q < c.rim_blocks; ++q)
+    if (in_block[q] > 0) cr[B + q] /= static_cast<float>(in_block[q]), cb[B + q] /= static_cast<float>(in_block[q]);
+}
 
 }  // namespace er

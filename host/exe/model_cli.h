@@ -36,7 +36,7 @@ struct ModelCli {
         ->capture_default_str();
     app.add_option("--cell-size", cell_size,
                    "fixed (the paper: from the largest triangle) | adaptive (per triangle) | chart (one cell per "
-                   "chart of neighbouring triangles, one texel grid across them; --texel-px 0.85 suits it)")
+                   "chart of neighbouring triangles, one texel grid across them; --texel-px 0.8 by default there)")
         ->capture_default_str();
     app.add_option("--chart-normal-dot", o.cells.chart.normal_dot,
                    "chart mode: a triangle joins a chart when its normal . the seed's is at least this")
@@ -44,11 +44,15 @@ struct ModelCli {
     app.add_option("--chart-max-faces", o.cells.chart.max_faces, "chart mode: triangles per chart at most")
         ->capture_default_str();
     app.add_option("--chart-gutter", o.cells.chart.gutter,
-                   "chart mode: texels this many grid steps around a chart's triangles (1.42 keeps every "
-                   "bilinear square whole)")
+                   "chart mode: stored texels this many grid steps around a chart's triangles (with a rim, 0 "
+                   "stores the strip between two charts once)")
+        ->capture_default_str();
+    app.add_option("--chart-rim", o.cells.chart.rim,
+                   "chart mode: grid steps beyond the stored texels whose values synthesis borrows from the "
+                   "neighbouring chart (0: none; costs no bytes)")
         ->capture_default_str();
     texel_opt = app.add_option("--texel-px", o.cells.texel_px,
-                               "pixels per texel step at a triangle's largest projection (chart cells: 0.85)")
+                               "pixels per texel step at a triangle's largest projection (chart cells: 0.8)")
                     ->capture_default_str();
     app.add_option("--max-side", o.cells.max_side, "largest cell side S")->capture_default_str();
     app.add_option("--chroma", chroma, "chroma layout: 411 (the paper) | 444")->capture_default_str();
@@ -73,7 +77,7 @@ struct ModelCli {
     o.write.encoding = ParseModelEncoding(quant);
     o.cells.cell_size = ParseCellSizeMode(cell_size);
     if (o.cells.cell_size == CellSizeMode::kChart) {
-      if (texel_opt->count() == 0) o.cells.texel_px = 0.85;
+      if (texel_opt->count() == 0) o.cells.texel_px = ChartOptions{}.texel_px;
       if (visible_opt->count() == 0) o.cells.min_visible = 0.1;
     }
     o.cells.chroma = ParseChromaLayout(chroma.c_str());

@@ -119,6 +119,13 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
     if (face[p] >= 0 && cell_of_face[face[p]] >= 0) need[cell_of_face[face[p]]] = 1;
   for (std::int32_t f : sub_face)
     if (f >= 0 && cell_of_face[f] >= 0) need[cell_of_face[f]] = 1;
+  // Chart cells also need the rows their rims borrow from (need 2: a source only).
+  auto chart_of = [&](std::size_t c) -> const Chart& { return m.atlas->charts[m.model.cells[c].cell_id]; };
+  if (m.atlas)
+    for (std::size_t c = 0; c < cells; ++c)
+      if (need[c] == 1)
+        for (const RimTexel& t : chart_of(c).rim)
+          if (t.face >= 0 && cell_of_face[t.face] >= 0 && !need[cell_of_face[t.face]]) need[cell_of_face[t.face]] = 2;
   std::vector<std::size_t> offset(cells + 1, 0);
   for (std::size_t c = 0; c < cells; ++c)
     offset[c + 1] = offset[c] + (need[c] ? static_cast<std::size_t>(m.model.cells[c].basis.dims()) : 0);
@@ -135,6 +142,29 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
     state[c] = approx ? 2 : 1;
   });
 
+  // 2b. Chart cells: each row extended by its rim, Y then Cr then Cb (chart_atlas.h, ExtendRow).
+  std::vector<std::size_t> ext(cells + 1, 0);
+  if (m.atlas)
+    for (std::size_t c = 0; c < cells; ++c) {
+      const bool drawn = need[c] == 1 && state[c] != 0;
+      ext[c + 1] = ext[c] + (drawn ? static_cast<std::size_t>(m.model.cells[c].basis.dims()) + chart_of(c).rim.size() +
+                                         2 * static_cast<std::size_t>(chart_of(c).rim_blocks)
+                                   : 0);
+    }
+  std::vector<float> ext_rows(ext[cells]);
+  if (m.atlas)
+    ParallelFor(cells, threads, 64, [&](std::size_t c, int) {
+      if (ext[c + 1] == ext[c]) return;
+      const Chart& ch = chart_of(c);
+      const std::size_t Y = ch.texels.size() + ch.rim.size(), C = static_cast<std::size_t>(ch.blocks + ch.rim_blocks);
+      float* y = ext_rows.data() + ext[c];
+      const auto source = [&](std::int32_t f) -> const float* {
+        const std::int32_t s = cell_of_face[f];
+        return s >= 0 && state[s] != 0 ? rows.data() + offset[s] : nullptr;
+      };
+      ExtendRow(*m.atlas, ch, rows.data() + offset[c], source, y, y + Y, y + Y + C);
+    });
+
   // 3. Texel lookup and colour.
   // Colour (0..255 RGB) at a hit; false when the cell has no coefficients.
   auto colour = [&](std::int32_t f, float b1, float b2, float rgb[3], std::uint8_t& source) {
@@ -145,27 +175,28 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
       return;
     }
     source = state[c] == 1 ? kPixelOwnRow : kPixelApproxRow;
-    const float* r = rows.data() + offset[c];
     float Y = 0, Cr = 0, Cb = 0;
-    auto mix = [&](const auto& wy, const auto& wc, int N, int B) {
-      for (int i = 0; i < wy.count; ++i) Y += wy.weight[i] * r[wy.index[i]];
+    auto mix = [&](const auto& wy, const auto& wc, const float* y, const float* cr, const float* cb) {
+      for (int i = 0; i < wy.count; ++i) Y += wy.weight[i] * y[wy.index[i]];
       for (int i = 0; i < wc.count; ++i) {
-        Cr += wc.weight[i] * r[N + wc.index[i]];
-        Cb += wc.weight[i] * r[N + B + wc.index[i]];
+        Cr += wc.weight[i] * cr[wc.index[i]];
+        Cb += wc.weight[i] * cb[wc.index[i]];
       }
     };
     if (m.atlas) {
-      const Chart& ch = m.atlas->charts[m.model.cells[c].cell_id];
+      const Chart& ch = chart_of(c);
       const Eigen::Vector3i& F = m.mesh.faces[f];
       const Eigen::Vector3d v0 = m.mesh.vertices[F[0]].cast<double>();
       const Eigen::Vector3d P = v0 + b1 * (m.mesh.vertices[F[1]].cast<double>() - v0) +
                                 b2 * (m.mesh.vertices[F[2]].cast<double>() - v0);
       const Eigen::Vector2d uv = ch.Grid(P);
-      mix(ch.LumaWeights(uv.x(), uv.y()), ch.ChromaWeights(uv.x(), uv.y()), static_cast<int>(ch.texels.size()),
-          ch.blocks);
+      const float* y = ext_rows.data() + ext[c];
+      const std::size_t n = ch.texels.size() + ch.rim.size(), b = static_cast<std::size_t>(ch.blocks + ch.rim_blocks);
+      mix(ch.LumaWeights(uv.x(), uv.y()), ch.ChromaWeights(uv.x(), uv.y()), y, y + n, y + n + b);
     } else {
       const CellLayout& L = m.layouts[c];
-      mix(L.LumaWeights(b1, b2), L.ChromaWeights(b1, b2), L.texels(), L.blocks());
+      const float* r = rows.data() + offset[c];
+      mix(L.LumaWeights(b1, b2), L.ChromaWeights(b1, b2), r, r + L.texels(), r + L.texels() + L.blocks());
     }
     YCrCbToRgb(Y, Cr, Cb, rgb);
     for (int k = 0; k < 3; ++k) rgb[k] = std::clamp(rgb[k], 0.0f, 255.0f);

@@ -96,8 +96,9 @@ TEST(SimCells, RowsOnlyWhereTheTriangleFacesTheCamera) {
 
 nlohmann::json Compress(const test::SimCapture& c, const std::string& out, double T, const std::string& quant,
                         CellSizeMode mode = CellSizeMode::kFixed, double texel_px = 1.0,
-                        ChromaLayout chroma = ChromaLayout::k411) {
+                        ChromaLayout chroma = ChromaLayout::k411, const ChartOptions* chart = nullptr) {
   CompressJobOptions o;
+  if (chart) o.cells.chart = *chart;
   o.cells.chroma = chroma;
   o.cells.texel_px = texel_px;
   o.out = out;
@@ -156,10 +157,14 @@ TEST(SimSynthesis, CapturedPosesMatchTheInput) {
 TEST(SimSynthesis, ChartCellsMatchTheInput) {
   const test::SimCapture& c = test::SmallSimCapture();
   test::TempFolder tmp;
+  ChartOptions g;  // session 8's charts: a stored gutter, no rim (ChartRimReadsTheNeighbourChartAtNoCost has the rim)
+  g.gutter = 0.8;
+  g.rim = 0;
+  const ChromaLayout k411 = ChromaLayout::k411;
   const nlohmann::json tri = Compress(c, tmp.path() + "/t.etex", 0.999, "f32", CellSizeMode::kFixed, 0.5);
-  const nlohmann::json j = Compress(c, tmp.path() + "/c.etex", 0.999, "f32", CellSizeMode::kChart, 0.5);
-  const nlohmann::json exact = Compress(c, tmp.path() + "/x.etex", 1.0, "f32", CellSizeMode::kChart, 0.5);
-  const nlohmann::json fine = Compress(c, tmp.path() + "/f.etex", 1.0, "f32", CellSizeMode::kChart, 0.3);
+  const nlohmann::json j = Compress(c, tmp.path() + "/c.etex", 0.999, "f32", CellSizeMode::kChart, 0.5, k411, &g);
+  const nlohmann::json exact = Compress(c, tmp.path() + "/x.etex", 1.0, "f32", CellSizeMode::kChart, 0.5, k411, &g);
+  const nlohmann::json fine = Compress(c, tmp.path() + "/f.etex", 1.0, "f32", CellSizeMode::kChart, 0.3, k411, &g);
   std::printf("chart cells: %d cells, k %.2f, error per pixel %.3f, T = 1: %.3f, texel 0.3 px: %.3f "
               "(triangle cells: %d, %.3f)\n",
               j["cells"].get<int>(), j["avg_dims"].get<double>(), j["error_per_pixel"].get<double>(),
@@ -179,6 +184,12 @@ TEST(SimSynthesis, ChartCellsMatchTheInput) {
   const SynthImage wrong = RenderView(*m, c.frames[2].cam_from_world, c.frames[2].intrinsics, CapturedPoseCoefficients(3));
   EXPECT_GT(CompareImages(c.images[2], wrong).ErrorPerPixel(), e.ErrorPerPixel() + 3.0);
 
+  // A model from before the rim (no "rim" in its meta) opens as one without a rim.
+  Model old = ReadModel(tmp.path() + "/c.etex");
+  old.meta["cell_size"]["chart"].erase("rim");
+  const std::unique_ptr<SynthModel> o = SynthModel::Open(std::move(old), c.scene->Mesh());
+  for (const Chart& ch : o->atlas->charts) ASSERT_TRUE(ch.rim.empty());
+
   Model other = ReadModel(tmp.path() + "/c.etex");
   other.meta["cell_size"]["chart"]["max_faces"] = 3;
   try {
@@ -187,6 +198,35 @@ TEST(SimSynthesis, ChartCellsMatchTheInput) {
   } catch (const Error& err) {
     EXPECT_NE(std::string(err.what()).find("chart"), std::string::npos) << err.what();
   }
+}
+
+// The chart rim (ChartOptions::rim): without a gutter, a chart's filter at its rim reads the
+// neighbouring chart's texels instead of stretching its own, so the same stored texels (the same
+// model, byte for byte but the meta's rim) give a better picture. Measured at 160 x 120, texels of
+// 0.5 px: gutter 0 without a rim 3.172, with a rim of 2 2.718 (1 405 571 bytes each).
+TEST(SimSynthesis, ChartRimReadsTheNeighbourChartAtNoCost) {
+  const test::SimCapture& c = test::SmallSimCapture();
+  test::TempFolder tmp;
+  ChartOptions bare, rim;
+  bare.gutter = rim.gutter = 0;
+  bare.rim = 0;
+  rim.rim = 2;
+  const nlohmann::json a = Compress(c, tmp.path() + "/a.etex", 0.999, "f32", CellSizeMode::kChart, 0.5,
+                                    ChromaLayout::k411, &bare);
+  const nlohmann::json b = Compress(c, tmp.path() + "/b.etex", 0.999, "f32", CellSizeMode::kChart, 0.5,
+                                    ChromaLayout::k411, &rim);
+  std::printf("chart cells, gutter 0: error per pixel %.3f without a rim, %.3f with a rim of 2 (%.0f and %.0f bytes)\n",
+              a["error_per_pixel"].get<double>(), b["error_per_pixel"].get<double>(), a["model_bytes"].get<double>(),
+              b["model_bytes"].get<double>());
+  EXPECT_EQ(a["cells"], b["cells"]);
+  EXPECT_EQ(a["avg_dims"], b["avg_dims"]);
+  EXPECT_NEAR(a["model_bytes"].get<double>(), b["model_bytes"].get<double>(), 8.0) << "the rim stores nothing";
+  EXPECT_LT(b["error_per_pixel"].get<double>(), a["error_per_pixel"].get<double>() - 0.2);
+  // The rim is regrown from the meta: a model read back draws as compress measured it.
+  std::unique_ptr<SynthModel> m = SynthModel::Open(ReadModel(tmp.path() + "/b.etex"), c.scene->Mesh());
+  std::size_t rim_texels = 0;
+  for (const Chart& ch : m->atlas->charts) rim_texels += ch.rim.size();
+  EXPECT_GT(rim_texels, 1000u);
 }
 
 const char* kKeys[] = {"cells", "poses", "avg_dims", "compression_ratio", "essential_ratio",

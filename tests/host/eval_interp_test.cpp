@@ -108,7 +108,7 @@ TEST(EvalInterp, ChartCellsInterpolateAsWellAsTriangleCells) {
   const EvalInterpOptions tri = Options(tmp.path());
   EvalInterpOptions chart = Options(tmp.path());
   chart.compress.cells.cell_size = CellSizeMode::kChart;
-  chart.compress.cells.texel_px = 0.85;
+  chart.compress.cells.texel_px = ChartOptions{}.texel_px;
   chart.compress.cells.min_visible = 0.1;
   ASSERT_TRUE(chart.Check().ok());
   const auto load = [&](std::size_t i) { return c.images[i]; };
