@@ -59,6 +59,23 @@ double ClosestOnTriangle(const Eigen::Vector2d q[3], const Eigen::Vector2d& p, d
   return best;
 }
 
+// Calls f(a, b, d, l1, l2) for every grid point within `reach` grid units of the 2-D triangle q:
+// d its distance (0 inside), (l1, l2) the barycentrics of it or of its closest point.
+template <class F>
+void ForGridPointsNear(const Eigen::Vector2d q[3], double reach, const F& f) {
+  const double lo_a = std::min({q[0].x(), q[1].x(), q[2].x()}) - reach;
+  const double hi_a = std::max({q[0].x(), q[1].x(), q[2].x()}) + reach;
+  const double lo_b = std::min({q[0].y(), q[1].y(), q[2].y()}) - reach;
+  const double hi_b = std::max({q[0].y(), q[1].y(), q[2].y()}) + reach;
+  for (int b = static_cast<int>(std::ceil(lo_b)); b <= static_cast<int>(std::floor(hi_b)); ++b)
+    for (int a = static_cast<int>(std::ceil(lo_a)); a <= static_cast<int>(std::floor(hi_a)); ++a) {
+      const Eigen::Vector2d p(a, b);
+      double l1 = 0, l2 = 0, d = 0;
+      if (!Barycentric2(q, p, l1, l2)) d = ClosestOnTriangle(q, p, l1, l2);
+      if (d <= reach) f(a, b, d, l1, l2);
+    }
+}
+
 struct Candidate {
   double dist = 1e300;
   ChartTexel texel;
@@ -218,23 +235,14 @@ void PlaceTexels(Chart& c, const std::vector<std::int32_t>& members,
   for (std::size_t m = 0; m < members.size(); ++m) {
     Eigen::Vector2d q[3];
     for (int k = 0; k < 3; ++k) q[k] = uv[m][k] / c.h;
-    const double lo_a = std::min({q[0].x(), q[1].x(), q[2].x()}) - o.gutter;
-    const double hi_a = std::max({q[0].x(), q[1].x(), q[2].x()}) + o.gutter;
-    const double lo_b = std::min({q[0].y(), q[1].y(), q[2].y()}) - o.gutter;
-    const double hi_b = std::max({q[0].y(), q[1].y(), q[2].y()}) + o.gutter;
-    for (int b = static_cast<int>(std::ceil(lo_b)); b <= static_cast<int>(std::floor(hi_b)); ++b)
-      for (int a = static_cast<int>(std::ceil(lo_a)); a <= static_cast<int>(std::floor(hi_a)); ++a) {
-        const Eigen::Vector2d p(a, b);
-        double l1 = 0, l2 = 0, d = 0;
-        if (!Barycentric2(q, p, l1, l2)) d = ClosestOnTriangle(q, p, l1, l2);
-        if (d > o.gutter) continue;
-        Candidate& slot = found[Key(a, b)];
-        if (d < slot.dist) {  // members in order: a tie keeps the first
-          slot.dist = d;
-          slot.texel = {members[m], static_cast<float>(std::clamp(l1, 0.0, 1.0)),
-                        static_cast<float>(std::clamp(l2, 0.0, 1.0)), a, b};
-        }
+    ForGridPointsNear(q, o.gutter, [&](int a, int b, double d, double l1, double l2) {
+      Candidate& slot = found[Key(a, b)];
+      if (d < slot.dist) {  // members in order: a tie keeps the first
+        slot.dist = d;
+        slot.texel = {members[m], static_cast<float>(std::clamp(l1, 0.0, 1.0)),
+                      static_cast<float>(std::clamp(l2, 0.0, 1.0)), a, b};
       }
+    });
   }
   for (const auto& [k, cand] : found) c.texels.push_back(cand.texel);
   std::sort(c.texels.begin(), c.texels.end(),
@@ -296,19 +304,9 @@ void PlaceRims(ChartAtlas& atlas, const TriMesh& mesh, const ChartOptions& o) {
     for (std::int32_t m : members) {
       Eigen::Vector2d q[3];
       for (int k = 0; k < 3; ++k) q[k] = c.Grid(vertex(m, k));
-      const double lo_a = std::min({q[0].x(), q[1].x(), q[2].x()}) - o.rim;
-      const double hi_a = std::max({q[0].x(), q[1].x(), q[2].x()}) + o.rim;
-      const double lo_b = std::min({q[0].y(), q[1].y(), q[2].y()}) - o.rim;
-      const double hi_b = std::max({q[0].y(), q[1].y(), q[2].y()}) + o.rim;
-      for (int b = static_cast<int>(std::ceil(lo_b)); b <= static_cast<int>(std::floor(hi_b)); ++b)
-        for (int a = static_cast<int>(std::ceil(lo_a)); a <= static_cast<int>(std::floor(hi_a)); ++a) {
-          if (stored(a, b) || seen.count(Key(a, b))) continue;
-          double l1 = 0, l2 = 0;
-          const Eigen::Vector2d p(a, b);
-          if (!Barycentric2(q, p, l1, l2) && ClosestOnTriangle(q, p, l1, l2) > o.rim) continue;
-          seen.insert(Key(a, b));
-          points.emplace_back(b, a);
-        }
+      ForGridPointsNear(q, o.rim, [&](int a, int b, double, double, double) {
+        if (!stored(a, b) && seen.insert(Key(a, b)).second) points.emplace_back(b, a);
+      });
     }
     std::sort(points.begin(), points.end());
     for (const auto& [b, a] : points) {
