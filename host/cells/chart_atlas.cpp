@@ -365,6 +365,8 @@ ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frame
     const Eigen::Vector3d e1 = vertex(static_cast<std::int32_t>(seed), 1) - vertex(static_cast<std::int32_t>(seed), 0);
     c.t1 = (e1 - e1.dot(n) * n).normalized();
     c.t2 = n.cross(c.t1);
+    // Grid point (0, 0) on the seed's vertex: every chart, even one smaller than a grid square,
+    // holds a texel without a gutter.
     c.origin = vertex(static_cast<std::int32_t>(seed), 0);
     // Grow breadth first over edges; a face whose plane coordinates would land on a member's
     // (the surface folds back under the cone) stays out.

@@ -238,6 +238,31 @@ TEST(ChartAtlas, ExtendRowReadsTheNeighbourField) {
   EXPECT_LT(err[err.size() * 95 / 100], 0.5);
 }
 
+// Charts smaller than a grid square (the object shrunk 40 times about its centre, texels as
+// before): without a gutter each still holds a texel, the grid point on its seed's vertex, not
+// none (a cell of no texels).
+TEST(ChartAtlas, AChartSmallerThanATexelKeepsOneTexel) {
+  const test::SimCapture& c = test::SmallSimCapture();
+  TriMesh small = c.scene->Mesh();
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const Eigen::Vector3f& v : small.vertices) centre += v;
+  centre /= static_cast<float>(small.vertices.size());
+  for (Eigen::Vector3f& v : small.vertices) v = centre + (v - centre) / 40.0f;
+  ChartOptions o;
+  o.gutter = 0;
+  const ChartAtlas atlas = BuildChartAtlas(small, c.frames, o);
+  ASSERT_GT(atlas.charts.size(), 10u);
+  std::size_t single = 0;
+  for (const Chart& ch : atlas.charts) {
+    ASSERT_FALSE(ch.texels.empty());
+    single += ch.texels.size() == 1;
+    for (const ChartTexel& t : ch.texels)
+      EXPECT_LE((ch.Grid(PointOf(small, t)) - Eigen::Vector2d(t.a, t.b)).norm(), 1e-3) << "on a member";
+  }
+  std::printf("%zu charts, %zu of them of one texel\n", atlas.charts.size(), single);
+  EXPECT_GT(single, 0u);
+}
+
 TEST(ChartAtlas, TheSameInputsGrowTheSameCharts) {
   const test::SimCapture& c = test::SmallSimCapture();
   const ChartAtlas a = BuildChartAtlas(c.scene->Mesh(), c.frames, GutterOptions());
