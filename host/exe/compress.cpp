@@ -20,7 +20,8 @@ int RunCompress(int argc, char** argv) {
   bool json = false, no_eval = false;
   CompressJobOptions o;
   ModelCli model;
-  CLI::App app{"Cut every colour frame into cells (one per mesh triangle), compress each cell's "
+  CLI::App app{"Cut every colour frame into cells (one per mesh triangle, or per chart of triangles with "
+               "--cell-size chart), compress each cell's "
                "image sequence in its own eigenspace, write the model, then synthesise every "
                "captured pose from the model and compare it with the real image.",
                "etex compress"};
