@@ -9,6 +9,7 @@
 
 #include "common/status.h"
 #include "host/cells/cell_builder.h"
+#include "host/cells/image_sample.h"
 
 namespace er {
 
@@ -99,12 +100,8 @@ ChartWeights WindowWeights(const std::vector<std::int32_t>& at, int x0, int y0, 
     for (int j = -1; j <= 2 && all; ++j)
       for (int i = -1; i <= 2 && all; ++i) all = index(i0 + i, j0 + j) >= 0;
     if (all) {
-      auto cr = [](double t) {
-        t = std::abs(t);
-        return t < 1 ? 1.5 * t * t * t - 2.5 * t * t + 1 : t < 2 ? -0.5 * t * t * t + 2.5 * t * t - 4 * t + 2 : 0.0;
-      };
       double wx[4], wy[4];
-      for (int q = 0; q < 4; ++q) wx[q] = cr(fx - (q - 1)), wy[q] = cr(fy - (q - 1));
+      for (int q = 0; q < 4; ++q) wx[q] = CatmullRom(fx - (q - 1)), wy[q] = CatmullRom(fy - (q - 1));
       for (int j = 0; j < 4; ++j)
         for (int i = 0; i < 4; ++i) {
           out.index[out.count] = index(i0 + i - 1, j0 + j - 1);
@@ -277,16 +274,13 @@ Eigen::Vector3d ClosestOnTriangle3(const Eigen::Vector3d& p, const Eigen::Vector
 // hold no stored texel, each read on the nearest face of a neighbouring chart.
 void PlaceRims(ChartAtlas& atlas, const TriMesh& mesh, const ChartOptions& o) {
   if (!(o.rim > 0)) return;
-  const std::size_t F = mesh.faces.size();
-  std::vector<std::vector<std::int32_t>> faces_of_chart(atlas.charts.size()), faces_of_vertex(mesh.vertices.size());
-  for (std::size_t f = 0; f < F; ++f) {
-    if (atlas.chart_of_face[f] >= 0) faces_of_chart[atlas.chart_of_face[f]].push_back(static_cast<std::int32_t>(f));
+  std::vector<std::vector<std::int32_t>> faces_of_vertex(mesh.vertices.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
     for (int k = 0; k < 3; ++k) faces_of_vertex[mesh.faces[f][k]].push_back(static_cast<std::int32_t>(f));
-  }
   auto vertex = [&](std::int32_t f, int k) { return mesh.vertices[mesh.faces[f][k]].cast<double>(); };
   for (std::size_t ci = 0; ci < atlas.charts.size(); ++ci) {
     Chart& c = atlas.charts[ci];
-    const std::vector<std::int32_t>& members = faces_of_chart[ci];
+    const std::vector<std::int32_t>& members = c.faces;
     // Faces that share a vertex with a member: the members themselves, and the neighbours.
     std::vector<std::int32_t> near;
     for (std::int32_t m : members)
@@ -410,6 +404,7 @@ ChartAtlas BuildChartAtlas(const TriMesh& mesh, std::span<const CellFrame> frame
     c.h = o.texel_px / px;
 
     PlaceTexels(c, members, uv, o);
+    c.faces = std::move(members);
     atlas.charts.push_back(std::move(c));
   }
   PlaceRims(atlas, mesh, o);

@@ -80,6 +80,7 @@ struct ChartWeights {
 struct Chart {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero(), t1 = Eigen::Vector3d::UnitX(), t2 = Eigen::Vector3d::UnitY();
   double h = 1;                        // metres per texel
+  std::vector<std::int32_t> faces;     // its triangles, in the order the chart grew
   int a0 = 0, b0 = 0, w = 0, hgt = 0;  // grid window: a in [a0, a0 + w), b in [b0, b0 + hgt)
   std::vector<std::int32_t> texel_at;  // w x hgt, texel index or -1
   std::vector<ChartTexel> texels;
@@ -94,6 +95,9 @@ struct Chart {
 
   // The stored row's length (the rim is not stored).
   int dims() const { return static_cast<int>(texels.size()) + 2 * blocks; }
+  // The row extended by the rim (ExtendRow): Y[ext_texels()], Cr[ext_blocks()], Cb[ext_blocks()].
+  int ext_texels() const { return static_cast<int>(texels.size() + rim.size()); }
+  int ext_blocks() const { return blocks + rim_blocks; }
   // Grid coordinates of a surface point.
   Eigen::Vector2d Grid(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d d = p - origin;

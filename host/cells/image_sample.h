@@ -10,6 +10,15 @@
 
 namespace er {
 
+// The Catmull-Rom cubic's weight at distance t (the image samples below and chart cells' texel
+// filter, chart_atlas.cpp).
+template <class T>
+T CatmullRom(T t) {
+  t = std::abs(t);
+  return t < 1 ? T(1.5) * t * t * t - T(2.5) * t * t + 1
+               : t < 2 ? T(-0.5) * t * t * t + T(2.5) * t * t - 4 * t + 2 : T(0);
+}
+
 inline void SampleBilinear(const RgbImage& img, float px, float py, float out[3]) {
   const float x = px - 0.5f, y = py - 0.5f;
   const float xf = std::floor(x), yf = std::floor(y);
@@ -103,12 +112,9 @@ inline void SampleCubicCovered(const RgbImage& img, const std::vector<float>* co
           SampleBilinearCovered(img, *coverage, px, py, out);
           return;
         }
-  auto cr = [](float t) {
-    t = std::abs(t);
-    return t < 1 ? 1.5f * t * t * t - 2.5f * t * t + 1 : t < 2 ? -0.5f * t * t * t + 2.5f * t * t - 4 * t + 2 : 0.0f;
-  };
   float wx[4], wy[4];
-  for (int q = 0; q < 4; ++q) wx[q] = cr(x - xf - static_cast<float>(q - 1)), wy[q] = cr(y - yf - static_cast<float>(q - 1));
+  for (int q = 0; q < 4; ++q)
+    wx[q] = CatmullRom(x - xf - static_cast<float>(q - 1)), wy[q] = CatmullRom(y - yf - static_cast<float>(q - 1));
   float sum[3] = {0, 0, 0};
   for (int j = 0; j < 4; ++j)
     for (int i = 0; i < 4; ++i) {

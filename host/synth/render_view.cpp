@@ -147,16 +147,14 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
   if (m.atlas)
     for (std::size_t c = 0; c < cells; ++c) {
       const bool drawn = need[c] == 1 && state[c] != 0;
-      ext[c + 1] = ext[c] + (drawn ? static_cast<std::size_t>(m.model.cells[c].basis.dims()) + chart_of(c).rim.size() +
-                                         2 * static_cast<std::size_t>(chart_of(c).rim_blocks)
-                                   : 0);
+      ext[c + 1] = ext[c] + (drawn ? static_cast<std::size_t>(chart_of(c).ext_texels() + 2 * chart_of(c).ext_blocks()) : 0);
     }
   std::vector<float> ext_rows(ext[cells]);
   if (m.atlas)
     ParallelFor(cells, threads, 64, [&](std::size_t c, int) {
       if (ext[c + 1] == ext[c]) return;
       const Chart& ch = chart_of(c);
-      const std::size_t Y = ch.texels.size() + ch.rim.size(), C = static_cast<std::size_t>(ch.blocks + ch.rim_blocks);
+      const int Y = ch.ext_texels(), C = ch.ext_blocks();
       float* y = ext_rows.data() + ext[c];
       const auto source = [&](std::int32_t f) -> const float* {
         const std::int32_t s = cell_of_face[f];
@@ -191,7 +189,7 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
                                 b2 * (m.mesh.vertices[F[2]].cast<double>() - v0);
       const Eigen::Vector2d uv = ch.Grid(P);
       const float* y = ext_rows.data() + ext[c];
-      const std::size_t n = ch.texels.size() + ch.rim.size(), b = static_cast<std::size_t>(ch.blocks + ch.rim_blocks);
+      const int n = ch.ext_texels(), b = ch.ext_blocks();
       mix(ch.LumaWeights(uv.x(), uv.y()), ch.ChromaWeights(uv.x(), uv.y()), y, y + n, y + n + b);
     } else {
       const CellLayout& L = m.layouts[c];

@@ -37,13 +37,7 @@ std::unique_ptr<SynthModel> SynthModel::Open(Model model, TriMesh mesh) {
   s->layouts.reserve(s->model.cells.size());
   s->light_of_cell.reserve(s->model.cells.size());
   const bool charts = s->meta.cell_size == CellSizeMode::kChart;
-  std::vector<std::vector<std::int32_t>> faces_of_chart;
-  if (charts) {
-    s->atlas = std::make_unique<ChartAtlas>(BuildChartAtlas(s->mesh, s->meta.poses, s->meta.chart));
-    faces_of_chart.resize(s->atlas->charts.size());
-    for (std::size_t f = 0; f < s->mesh.faces.size(); ++f)
-      if (s->atlas->chart_of_face[f] >= 0) faces_of_chart[s->atlas->chart_of_face[f]].push_back(static_cast<std::int32_t>(f));
-  }
+  if (charts) s->atlas = std::make_unique<ChartAtlas>(BuildChartAtlas(s->mesh, s->meta.poses, s->meta.chart));
   const std::size_t ids = charts ? s->atlas->charts.size() : s->mesh.faces.size();
   for (std::size_t c = 0; c < s->model.cells.size(); ++c) {
     const ModelCell& cell = s->model.cells[c];
@@ -68,7 +62,7 @@ std::unique_ptr<SynthModel> SynthModel::Open(Model model, TriMesh mesh) {
         throw Error("model cell " + std::to_string(cell.cell_id) + " mixes poses of several lights", Code::kDataLoss);
     std::vector<std::int32_t>& of_face = s->cell_of_face_by_light[s->LightIndex(light)];
     const std::int32_t own = static_cast<std::int32_t>(cell.cell_id);  // a triangle cell textures its own face
-    for (std::int32_t f : charts ? std::span<const std::int32_t>(faces_of_chart[cell.cell_id])
+    for (std::int32_t f : charts ? std::span<const std::int32_t>(s->atlas->charts[cell.cell_id].faces)
                                  : std::span<const std::int32_t>(&own, 1)) {
       if (of_face[f] >= 0)
         throw Error("two model cells for " + std::string(charts ? "chart " : "triangle ") + std::to_string(cell.cell_id) +
