@@ -10,25 +10,6 @@ Pose3 TableFromWorld(double angle_deg) {
   return p;
 }
 
-Eigen::Matrix3d Intrinsics::K() const {
-  Eigen::Matrix3d k;
-  k << fx, 0, cx, 0, fy, cy, 0, 0, 1;
-  return k;
-}
-
-Intrinsics Intrinsics::Scaled(int new_width, int new_height) const {
-  Intrinsics k = *this;
-  const double sx = static_cast<double>(new_width) / width;
-  const double sy = static_cast<double>(new_height) / height;
-  k.fx *= sx;
-  k.cx *= sx;
-  k.fy *= sy;
-  k.cy *= sy;
-  k.width = new_width;
-  k.height = new_height;
-  return k;
-}
-
 nlohmann::json PoseToJson(const Pose3& pose) {
   nlohmann::json j = nlohmann::json::array();
   const Mat4 m = pose.matrix();
@@ -63,7 +44,8 @@ Status PoseFromJson(const nlohmann::json& j, Pose3& out, const std::string& path
 
 nlohmann::json IntrinsicsToJson(const Intrinsics& k) {
   return {{"width", k.width}, {"height", k.height}, {"fx", k.fx},
-          {"fy", k.fy},       {"cx", k.cx},         {"cy", k.cy}};
+          {"fy", k.fy},       {"cx", k.cx},         {"cy", k.cy},
+          {"distortion", {k.k1, k.k2, k.p1, k.p2, k.k3}}};
 }
 
 Status IntrinsicsFromJson(const nlohmann::json& j, Intrinsics& out, const std::string& path) {
@@ -80,6 +62,19 @@ Status IntrinsicsFromJson(const nlohmann::json& j, Intrinsics& out, const std::s
   out.cy = j["cy"].get<double>();
   if (out.width <= 0 || out.height <= 0 || out.fx <= 0 || out.fy <= 0)
     return {Code::kInvalidArgument, path + ": width, height, fx and fy must be positive"};
+  out.k1 = out.k2 = out.p1 = out.p2 = out.k3 = 0.0;
+  if (j.contains("distortion")) {
+    const nlohmann::json& d = j["distortion"];
+    if (!d.is_array() || d.size() != 5)
+      return {Code::kInvalidArgument, path + ".distortion: expected [k1, k2, p1, p2, k3]"};
+    double* dst[5] = {&out.k1, &out.k2, &out.p1, &out.p2, &out.k3};
+    for (int i = 0; i < 5; ++i) {
+      if (!d[i].is_number() || !std::isfinite(d[i].get<double>()) || std::abs(d[i].get<double>()) > 100)
+        return {Code::kInvalidArgument,
+                path + ".distortion[" + std::to_string(i) + "]: expected a number in [-100, 100]"};
+      *dst[i] = d[i].get<double>();
+    }
+  }
   return Status::Ok();
 }
 

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "common/camera_model.h"
 #include "common/status.h"
 
 namespace er {
@@ -25,28 +26,8 @@ using Mat4 = Eigen::Matrix4d;
 // table_from_world at a table angle in degrees.
 Pose3 TableFromWorld(double angle_deg);
 
-// A pinhole camera with no distortion (pixel centres at integer + 0.5 from the top-left corner
-// means cx = width / 2 for a centred principal point).
-struct Intrinsics {
-  int width = 640;
-  int height = 480;
-  double fx = 800.0;
-  double fy = 800.0;
-  double cx = 320.0;
-  double cy = 240.0;
-
-  Eigen::Matrix3d K() const;
-  // The same camera sampled at another resolution of the same field of view.
-  Intrinsics Scaled(int new_width, int new_height) const;
-  // Pixel coordinates of a point in the camera frame (z > 0 assumed by the caller).
-  Eigen::Vector2d Project(const Vec3& p_cam) const {
-    return {fx * p_cam.x() / p_cam.z() + cx, fy * p_cam.y() / p_cam.z() + cy};
-  }
-  // Direction in the camera frame through pixel (u, v), z = 1.
-  Vec3 Unproject(double u, double v) const { return {(u - cx) / fx, (v - cy) / fy, 1.0}; }
-};
-
-// JSON forms: a pose is a 4x4 row-major array of 16 numbers; intrinsics an object.
+// JSON forms: a pose is a 4x4 row-major array of 16 numbers; intrinsics an object whose
+// "distortion" is [k1, k2, p1, p2, k3] (absent: no distortion).
 nlohmann::json PoseToJson(const Pose3& pose);
 Status PoseFromJson(const nlohmann::json& j, Pose3& out, const std::string& path);
 nlohmann::json IntrinsicsToJson(const Intrinsics& k);

@@ -1,5 +1,6 @@
 #include "common/rig_config.h"
 
+#include <cmath>
 #include <set>
 
 #include "common/json_reader.h"
@@ -21,6 +22,13 @@ void ReadIntrinsics(JsonReader& r, Intrinsics& k) {
   k.fy = r.Number("fy", k.fy, 1e-6, 1e7, true);
   k.cx = r.Number("cx", k.cx, -1e6, 1e6, true);
   k.cy = r.Number("cy", k.cy, -1e6, 1e6, true);
+  // OpenCV's [k1, k2, p1, p2, k3]; absent: a lens without distortion.
+  const std::vector<double> d = r.Numbers("distortion", {k.k1, k.k2, k.p1, k.p2, k.k3}, 5);
+  if (d.size() == 5) {
+    for (double c : d)
+      if (std::abs(c) > 100) r.Fail("distortion", "coefficients must lie in [-100, 100]");
+    k.k1 = d[0], k.k2 = d[1], k.p1 = d[2], k.p2 = d[3], k.k3 = d[4];
+  }
 }
 
 void ReadLine(JsonReader& r, LineConfig& l) {
@@ -121,6 +129,11 @@ void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
     e.translation_frac = cr.Number("translation_frac", e.translation_frac, 0, 1);
     e.seed = static_cast<std::uint64_t>(cr.Integer("seed", static_cast<long long>(e.seed), 0));
   });
+  if (r.Has("true_camera")) {
+    Intrinsics k;
+    r.Object("true_camera", [&](JsonReader& kr) { ReadIntrinsics(kr, k); });
+    s.true_camera = k;
+  }
   if (r.Has("true_cam_from_table")) {
     Pose3 pose;
     ReadPose(r, "true_cam_from_table", pose, p, false);

@@ -175,6 +175,9 @@ struct SimConfig {
     std::uint64_t seed = 7;           // draws the rotation axis and the translation direction
   };
   CalibrationError calibration_error;
+  // The lens the simulated camera really has (intrinsics and distortion), when it differs from
+  // the calibration's: a rig whose calibration has to be measured.
+  std::optional<Intrinsics> true_camera;
   // The true poses when they differ from the calibration above (as a real rig's do).
   std::optional<Pose3> true_cam_from_table;
   std::optional<Pose3> true_scanner_from_table;

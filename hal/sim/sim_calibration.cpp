@@ -34,4 +34,8 @@ Pose3 TrueCamFromTable(const RigConfig& config) {
   return error * recorded;
 }
 
+const Intrinsics& TrueCamera(const RigConfig& config) {
+  return config.sim.true_camera ? *config.sim.true_camera : config.calibration.camera;
+}
+
 }  // namespace er::hal::sim

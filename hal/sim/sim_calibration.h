@@ -11,5 +11,8 @@ namespace er::hal::sim {
 // rotation of rotation_deg about a seeded random axis through the camera centre and a
 // translation of translation_frac * |camera-to-table distance| in a seeded random direction.
 Pose3 TrueCamFromTable(const RigConfig& config);
+// The lens the simulated camera renders through: sim.true_camera when given, otherwise the
+// calibration's.
+const Intrinsics& TrueCamera(const RigConfig& config);
 
 }  // namespace er::hal::sim

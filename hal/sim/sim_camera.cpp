@@ -11,10 +11,10 @@ namespace {
 
 constexpr Nanos kFramePeriodNs = kNsPerSec / 30;  // the sensor streams at 30 fps
 
-// The calibration's intrinsics for the configured size (scaled when the calibration was made
-// at another resolution of the same aspect).
+// The true lens at the configured size (scaled when it was given at another resolution of the
+// same aspect).
 Intrinsics RenderIntrinsics(const RigConfig& config, int width, int height) {
-  return config.calibration.camera.Scaled(width, height);
+  return TrueCamera(config).Scaled(width, height);
 }
 
 }  // namespace
@@ -32,13 +32,13 @@ SimCamera::SimCamera(SimWorld& world) : world_(world) {
 
 Status SimCamera::Configure(const CameraSettings& s) {
   const CameraConfig& c = world_.config.camera;
-  const Intrinsics& k = world_.config.calibration.camera;
+  const Intrinsics& k = TrueCamera(world_.config);
   if (s.width != c.width || s.height != c.height)
     return {Code::kUnsupported, "sim-camera: " + std::to_string(s.width) + "x" + std::to_string(s.height) +
                                     " requested, the sensor is configured for " + std::to_string(c.width) +
                                     "x" + std::to_string(c.height)};
   if (std::abs(static_cast<double>(k.width) * s.height - static_cast<double>(k.height) * s.width) > 0.5)
-    return {Code::kUnsupported, "sim-camera: the calibration's " + std::to_string(k.width) + "x" +
+    return {Code::kUnsupported, "sim-camera: the lens's " + std::to_string(k.width) + "x" +
                                     std::to_string(k.height) + " intrinsics do not scale to " +
                                     std::to_string(s.width) + "x" + std::to_string(s.height)};
   if (s.pixel_format != "RGB24")

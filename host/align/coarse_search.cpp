@@ -78,7 +78,8 @@ double CoarseFrame::Score(const Pose3& pose, int level) const {
     const SurfacePoint& s = pts[points_[a]];
     const Vec3 pc = r * s.p.cast<double>() + t;
     if (pc.z() <= 1e-6) continue;
-    const double x = (k_.fx * pc.x() / pc.z() + k_.cx) * inv_f, y = (k_.fy * pc.y() / pc.z() + k_.cy) * inv_f;
+    const Eigen::Vector2d px = k_.Project(pc) * inv_f;
+    const double x = px.x(), y = px.y();
     if (x < 0 || y < 0 || x >= l.w || y >= l.h) continue;
     const std::size_t j = static_cast<std::size_t>(y) * l.w + static_cast<std::size_t>(x);
     const float z = static_cast<float>(pc.z());

@@ -51,10 +51,7 @@ void LocalJacobian(const Vec3& p_cam, const Vec3& centre_cam, const PixelScales&
 }
 
 Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Vec3& p, const Intrinsics& k) {
-  const double iz = 1.0 / p.z();
-  Eigen::Matrix<double, 2, 3> j;
-  j << k.fx * iz, 0, -k.fx * p.x() * iz * iz, 0, k.fy * iz, -k.fy * p.y() * iz * iz;
-  return j;
+  return k.ProjectJacobian(p);
 }
 
 }  // namespace er

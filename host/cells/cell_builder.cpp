@@ -51,7 +51,7 @@ TriangleSizes MeasureTriangles(const TriMesh& mesh, std::span<const CellFrame> f
       for (int a = 0; a < 3; ++a) {
         const Eigen::Vector3f& q = pc[ix[a]];
         if (q.z() <= 1e-6f) { ok = false; break; }
-        p[a] = {static_cast<float>(K.fx * q.x() / q.z() + K.cx), static_cast<float>(K.fy * q.y() / q.z() + K.cy)};
+        p[a] = K.ProjectT<float>(q);
         inside |= p[a].x() >= 0 && p[a].y() >= 0 && p[a].x() <= K.width && p[a].y() <= K.height;
       }
       if (!ok || !inside) continue;

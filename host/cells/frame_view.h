@@ -11,16 +11,14 @@ namespace er {
 struct FrameView {
   Eigen::Matrix3f R;
   Eigen::Vector3f t, C;  // cam_from_world's translation; the camera centre in the world
-  float fx, fy, cx, cy, W, H;
+  Intrinsics K;
+  float W, H;
 
   explicit FrameView(const CellFrame& f)
       : R(f.cam_from_world.linear().cast<float>()),
         t(f.cam_from_world.translation().cast<float>()),
         C(f.cam_from_world.inverse().translation().cast<float>()),
-        fx(static_cast<float>(f.intrinsics.fx)),
-        fy(static_cast<float>(f.intrinsics.fy)),
-        cx(static_cast<float>(f.intrinsics.cx)),
-        cy(static_cast<float>(f.intrinsics.cy)),
+        K(f.intrinsics),
         W(static_cast<float>(f.intrinsics.width)),
         H(static_cast<float>(f.intrinsics.height)) {}
 
@@ -28,8 +26,9 @@ struct FrameView {
   bool Project(const Eigen::Vector3f& P, float& x, float& y) const {
     const Eigen::Vector3f pc = R * P + t;
     if (pc.z() <= 1e-6f) return false;
-    x = fx * pc.x() / pc.z() + cx;
-    y = fy * pc.y() / pc.z() + cy;
+    const Eigen::Vector2f px = K.ProjectT<float>(pc);
+    x = px.x();
+    y = px.y();
     return true;
   }
   // P projects into the image and the ray from the camera centre meets nothing before it (an

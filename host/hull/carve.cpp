@@ -16,16 +16,15 @@ namespace {
 struct ViewSampler {
   Eigen::Matrix3f r;
   Eigen::Vector3f t;
-  float fx, fy, cx, cy;
+  Intrinsics k;
+  float f;  // mean focal length: pixels per metre at unit depth, for the distance's scale
   int w, h;
   std::vector<float> sd;  // pixels, > 0 outside the silhouette
 
   explicit ViewSampler(const HullView& v)
       : r(v.cam_from_world.linear().cast<float>()),
         t(v.cam_from_world.translation().cast<float>()),
-        fx(float(v.intrinsics.fx)), fy(float(v.intrinsics.fy)),
-        // Our pixel centres are at +0.5; the distance image is indexed by pixel.
-        cx(float(v.intrinsics.cx - 0.5)), cy(float(v.intrinsics.cy - 0.5)),
+        k(v.intrinsics), f(float(0.5 * (v.intrinsics.fx + v.intrinsics.fy))),
         w(v.silhouette.width), h(v.silhouette.height), sd(SignedDistance(v.silhouette)) {}
 
   // Pixel coordinates (pixel index space); false behind the camera or outside the image.
@@ -33,8 +32,10 @@ struct ViewSampler {
     const Eigen::Vector3f c = r * p + t;
     if (c.z() <= 1e-6f) return false;
     z = c.z();
-    u = fx * c.x() / z + cx;
-    v = fy * c.y() / z + cy;
+    // Our pixel centres are at +0.5; the distance image is indexed by pixel.
+    const Eigen::Vector2f px = k.ProjectT<float>(c);
+    u = px.x() - 0.5f;
+    v = px.y() - 0.5f;
     return u >= 0 && v >= 0 && u <= float(w - 1) && v <= float(h - 1);
   }
 
@@ -48,7 +49,7 @@ struct ViewSampler {
     const float* row0 = sd.data() + static_cast<std::size_t>(y0) * w + x0;
     const float* row1 = row0 + w;
     const float d = (1 - b) * ((1 - a) * row0[0] + a * row0[1]) + b * ((1 - a) * row1[0] + a * row1[1]);
-    out = d * z / (0.5f * (fx + fy));
+    out = d * z / f;
     return true;
   }
 };
