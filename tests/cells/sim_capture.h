@@ -17,6 +17,7 @@
 #include "common/rig_config.h"
 #include "tests/support/small_sim_json.h"
 #include "hal/sim/scene.h"
+#include "hal/sim/sim_calibration.h"
 #include "host/cells/cell_frames.h"
 
 namespace er::test {
@@ -48,7 +49,7 @@ inline hal::sim::RenderRequest RequestAt(const RigConfig& config, double angle_d
   hal::sim::RenderRequest req;
   req.table_from_world = TableFromWorld(angle_deg);
   req.cam_from_world = config.calibration.cam_from_table * req.table_from_world;
-  req.intrinsics = config.calibration.camera;
+  req.intrinsics = hal::sim::TrueCamera(config);
   req.lights_on = {0};
   req.noise_sigma = config.sim.camera_noise_sigma;
   req.noise_seed = static_cast<std::uint64_t>(angle_deg * 1000) + 7;

@@ -31,7 +31,20 @@ TEST(RigConfig, ShippedConfigsLoad) {
   EXPECT_EQ(c.profiles.at("default").passes[1].count, 120);
   EXPECT_EQ(c.lines.at("enable").active_low, true);
   EXPECT_EQ(c.lights.size(), 2u);
-  EXPECT_NEAR(c.calibration.camera.fx, 900.0, 1e-9);
+  EXPECT_NEAR(c.calibration.camera.fx, 903.7, 1e-9);
+  // The demo rig's lens distorts: a moderate barrel, as a real one's.
+  EXPECT_NEAR(c.calibration.camera.k1, -0.1, 1e-12);
+}
+
+TEST(RigConfig, DistortionMustBeFiveCoefficients) {
+  auto j = SimJson();
+  j["calibration"]["camera"]["intrinsics"]["distortion"] = {-0.1, 0.02};
+  const std::string p = Problems(j);
+  EXPECT_NE(p.find("$.calibration.camera.intrinsics.distortion"), std::string::npos) << p;
+  j["calibration"]["camera"]["intrinsics"]["distortion"] = {-0.1, 0.02, 0, 0, 1e6};
+  EXPECT_NE(Problems(j).find("distortion"), std::string::npos);
+  j["calibration"]["camera"]["intrinsics"].erase("distortion");
+  EXPECT_EQ(Problems(j), "");
 }
 
 TEST(RigConfig, UnknownKeyIsAnErrorWithItsPath) {

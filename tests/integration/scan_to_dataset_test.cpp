@@ -13,6 +13,7 @@
 #include "common/json_reader.h"
 #include "common/poses.h"
 #include "common/rig_config.h"
+#include "tests/support/small_sim_json.h"
 #include "drop_proxy.h"
 #include "firmware/sequencer.h"
 #include "firmware/spool.h"
@@ -46,10 +47,7 @@ class TempDir {
 nlohmann::json TestConfig(const std::string& spool) {
   nlohmann::json j;
   EXPECT_TRUE(ReadJsonFile(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json", j).ok());
-  j["camera"]["width"] = 320;
-  j["camera"]["height"] = 240;
-  j["calibration"]["camera"]["intrinsics"] = {{"width", 320}, {"height", 240}, {"fx", 450.0},
-                                              {"fy", 450.0},  {"cx", 160.0},   {"cy", 120.0}};
+  test::ScaleCameraJson(j, 320, 240);
   j["sim"]["supersample"] = 1;
   // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); this
   // test is about the capture path, so it runs on perfect mechanics (the errors have own tests).
