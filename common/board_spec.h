@@ -3,10 +3,11 @@
 // --print-board) and detected (etex calibrate), so the two cannot drift apart. The file format,
 // key by key, is in docs/calibration.md; boards/ holds printable examples.
 //
-// Board frame (OpenCV 4.6's CharucoBoard): origin at the board's bottom-left outer corner as
-// printed, x to the right along the squares_x squares, y up along the squares_y squares, z out of
-// the printed face; metres. Inner corner (col, row) sits at ((col + 1) s, (row + 1) s, 0) with id
-// row * (squares_x - 1) + col, row 0 the lowest row: the order of CharucoBoard::chessboardCorners.
+// Board frame (OpenCV 4.6's CharucoBoard objPoints): origin at the board's top-left outer corner
+// as printed, x to the right along the squares_x squares, y down the page along the squares_y
+// squares, z into the board (behind the printed face); metres. Inner corner (col, row) sits at
+// ((col + 1) s, (row + 1) s, 0) with id row * (squares_x - 1) + col, row 0 the top row: the order
+// of CharucoBoard::chessboardCorners. The top-left square is black; markers fill the white ones.
 #include <string>
 #include <vector>
 
@@ -45,9 +46,9 @@ struct BoardSpec {
   double square_mm = 30.0;       // side of one chessboard square
   double marker_mm = 22.0;       // ChArUco: side of a marker (inside a white square); unused otherwise
   ArucoDictionary dictionary = ArucoDictionary::k5x5_100;  // ChArUco only
-  // Height of the lowest row of inner corners above the table surface when the board stands on
-  // the table for the rig sweep (measured vertically): puts the table frame's origin on the
-  // surface. 0 when unknown (the origin is then that row's height).
+  // Height of the lowest row of inner corners (row inner_y() - 1) above the table surface when
+  // the board stands on the table for the rig sweep (measured vertically): puts the table
+  // frame's origin on the surface. 0 when unknown (the origin is then at that row's height).
   double table_offset_mm = 0.0;
 
   // Problems with the board itself, each with its JSON key; ok when it can be printed and found.
@@ -56,7 +57,7 @@ struct BoardSpec {
   int inner_x() const { return squares_x - 1; }
   int inner_y() const { return squares_y - 1; }
   int corner_count() const { return inner_x() * inner_y(); }
-  int marker_count() const { return (squares_x * squares_y + 1) / 2; }
+  int marker_count() const { return squares_x * squares_y / 2; }  // the white squares
   double square_m() const { return square_mm * 1e-3; }
 };
 

@@ -10,6 +10,11 @@ target_link_libraries(er_host_cells PUBLIC er_host_eigen er_raycast)
 target_link_libraries(er_host_synth PUBLIC er_host_cells er_host_eigen er_raycast)
 target_link_libraries(er_host_report PUBLIC er_host_synth)
 target_link_libraries(er_host_align PUBLIC er_raycast PRIVATE opencv_core opencv_imgproc)
+# Calibration: board detection (aruco), calibrateCamera (calib3d), the images it reads.
+file(GLOB ER_CALIBRATE_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calibrate/*.cpp)
+add_library(er_host_calibrate ${ER_CALIBRATE_SRC})
+target_link_libraries(er_host_calibrate PUBLIC er_common opencv_core opencv_imgproc opencv_calib3d opencv_aruco
+                      PRIVATE opencv_imgcodecs)
 find_package(Open3D REQUIRED)
 # Global, so targets outside host/ (tests) that link er_host_reconstruct see it too.
 set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)
@@ -30,3 +35,4 @@ target_link_libraries(etex PRIVATE er_host_align)
 target_link_libraries(etex PRIVATE er_host_hull)
 target_link_libraries(etex PRIVATE er_host_import er_host_reconstruct)
 target_link_libraries(etex PRIVATE er_host_report)
+target_link_libraries(etex PRIVATE er_host_calibrate)

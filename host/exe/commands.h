@@ -24,6 +24,7 @@ int RunImport(int argc, char** argv);
 int RunReconstruct(int argc, char** argv);
 int RunInterp(int argc, char** argv);
 int RunSimplify(int argc, char** argv);
+int RunCalibrate(int argc, char** argv);
 
 // CLI11's NonNegativeNumber / PositiveNumber print DBL_MAX in their message; these say what
 // they want.

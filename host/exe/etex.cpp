@@ -32,6 +32,7 @@ const Command kCommands[] = {
     {"reconstruct", &RunReconstruct, "build the mesh from the capture's range pass"},
     {"interp", &RunInterp, "render interpolated poses (eigenspace interpolation) every --step degrees"},
     {"simplify", &RunSimplify, "decimate a mesh for the appearance model (fewer, larger cells)"},
+    {"calibrate", &RunCalibrate, "camera intrinsics from board photos; printable board SVGs"},
 };
 
 void Usage(std::FILE* out) {

@@ -29,7 +29,7 @@ TEST(BoardSpec, ReadsACharucoBoard) {
   EXPECT_EQ(b.dictionary, ArucoDictionary::k5x5_100);
   EXPECT_DOUBLE_EQ(b.table_offset_mm, 12.5);
   EXPECT_EQ(b.corner_count(), 24);
-  EXPECT_EQ(b.marker_count(), 18);
+  EXPECT_EQ(b.marker_count(), 17);
 }
 
 TEST(BoardSpec, RoundTripsThroughJson) {
@@ -86,13 +86,13 @@ TEST(BoardSpec, RefusesMarkersThatDoNotFit) {
   j = Charuco();
   j["dictionary"] = "DICT_4X4_50";
   j["squares_x"] = 11;
-  j["squares_y"] = 11;  // 61 markers
+  j["squares_y"] = 11;  // 60 markers
   const std::string m = Parse(j, b);
   EXPECT_NE(m.find("$.dictionary"), std::string::npos) << m;
-  EXPECT_NE(m.find("61"), std::string::npos) << m;
+  EXPECT_NE(m.find("60"), std::string::npos) << m;
 }
 
-TEST(BoardSpec, CornersAreInnerCornersRowByRowFromTheBottom) {
+TEST(BoardSpec, CornersAreInnerCornersRowByRowFromTheTop) {
   BoardSpec b;
   ASSERT_EQ(Parse(Charuco(), b), "");
   const std::vector<BoardCorner> c = BoardCorners(b);
