@@ -1,7 +1,10 @@
 #include "host/calibrate/board_detect.h"
 
+#include <algorithm>
+
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "host/calibrate/board_cv.h"
 
@@ -9,7 +12,7 @@ namespace er {
 namespace {
 
 void DetectCharuco(const cv::Mat& grey, const BoardSpec& b, std::vector<cv::Point2f>& corners,
-                   std::vector<int>& ids, int& markers) {
+                   std::vector<int>& ids, int& markers, std::vector<cv::Point2f>& marker_points) {
   const cv::Ptr<cv::aruco::CharucoBoard> board = MakeCharucoBoard(b);
   const cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
   std::vector<std::vector<cv::Point2f>> marker_corners, rejected;
@@ -18,9 +21,34 @@ void DetectCharuco(const cv::Mat& grey, const BoardSpec& b, std::vector<cv::Poin
   // Markers the first pass missed, looked for where the board says they must be.
   cv::aruco::refineDetectedMarkers(grey, board, marker_corners, marker_ids, rejected);
   markers = static_cast<int>(marker_ids.size());
+  for (const std::vector<cv::Point2f>& m : marker_corners) marker_points.insert(marker_points.end(), m.begin(), m.end());
   if (marker_ids.empty()) return;
   // Without a camera matrix the corners come from local homographies, then cornerSubPix.
   cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, grey, board, corners, ids);
+}
+
+// Both detectors' corners end with cornerSubPix itself: OpenCV 4.6's interpolateCornersCharuco
+// returns corners half a pixel off cornerSubPix's convention (opencv_contrib#3024 added the
+// shift, opencv#25539 reverts it), so only cornerSubPix's own output has one convention (pixel
+// centres at integers) in every version. Each corner's window is as large as it can be (more
+// gradient, less noise) without reaching a marker corner or another board corner: the square
+// window of half-size h holds a point at (dx, dy) when both |dx|, |dy| <= h.
+void RefineCorners(const cv::Mat& grey, const std::vector<cv::Point2f>& obstacles,
+                   std::vector<cv::Point2f>& corners) {
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    double reach = 15.0;
+    auto keep_out = [&](const cv::Point2f& q) {
+      reach = std::min(reach, std::max(std::abs(q.x - corners[i].x), std::abs(q.y - corners[i].y)) - 1.0);
+    };
+    for (std::size_t j = 0; j < corners.size(); ++j)
+      if (j != i) keep_out(corners[j]);
+    for (const cv::Point2f& q : obstacles) keep_out(q);
+    const int half = std::max(2, static_cast<int>(reach));
+    std::vector<cv::Point2f> one{corners[i]};
+    cv::cornerSubPix(grey, one, cv::Size(half, half), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-4));
+    corners[i] = one[0];
+  }
 }
 
 void DetectChessboard(const cv::Mat& grey, const BoardSpec& b, std::vector<cv::Point2f>& corners,
@@ -39,11 +67,13 @@ BoardDetection DetectBoard(const cv::Mat& grey, const BoardSpec& b, int min_corn
   BoardDetection d;
   std::vector<cv::Point2f> corners;
   std::vector<int> ids;
+  std::vector<cv::Point2f> marker_points;
   if (b.type == BoardSpec::Type::kCharuco) {
-    DetectCharuco(grey, b, corners, ids, d.markers);
+    DetectCharuco(grey, b, corners, ids, d.markers, marker_points);
   } else {
     DetectChessboard(grey, b, corners, ids);
   }
+  RefineCorners(grey, marker_points, corners);
   for (std::size_t i = 0; i < ids.size(); ++i) {
     d.ids.push_back(ids[i]);
     d.pixels.emplace_back(corners[i].x + 0.5, corners[i].y + 0.5);  // OpenCV -> pixel centres at i + 0.5

@@ -1,7 +1,8 @@
 #pragma once
 // Finds a board's inner corners in one image: ChArUco by its markers (detectMarkers,
-// refineDetectedMarkers, interpolateCornersCharuco with sub-pixel refinement), a chessboard by
-// findChessboardCornersSB. Pixels follow the project's convention (pixel centres at i + 0.5).
+// refineDetectedMarkers, interpolateCornersCharuco), a chessboard by findChessboardCornersSB,
+// both finished by cornerSubPix. Pixels follow the project's convention (pixel centres at
+// i + 0.5).
 #include <string>
 #include <vector>
 

@@ -11,6 +11,7 @@
 #include "common/atomic_file.h"
 #include "common/board_spec.h"
 #include "host/calibrate/board_cv.h"
+#include "host/calibrate/board_detect.h"
 #include "host/calibrate/board_svg.h"
 
 namespace er {
@@ -94,6 +95,20 @@ TEST(Board, SvgMatchesOpenCVsDrawingAndIsDetected) {
     EXPECT_NEAR(cc[i].x, p.x() + 100 - 0.5, 0.5) << cids[i];
     EXPECT_NEAR(cc[i].y, p.y() + 100 - 0.5, 0.5) << cids[i];
   }
+  // DetectBoard gives the same corners in the project's convention (pixel centres at i + 0.5),
+  // sharp enough to tell a half-pixel slip at the OpenCV boundary.
+  // Blurred as a lens would (a hard black/white step gives cornerSubPix no gradient to fit).
+  cv::Mat soft;
+  cv::GaussianBlur(page, soft, cv::Size(0, 0), 1.5);
+  const BoardDetection det = DetectBoard(soft, b, 6);
+  ASSERT_TRUE(det.usable()) << det.problem;
+  ASSERT_EQ(static_cast<int>(det.ids.size()), b.corner_count());
+  EXPECT_EQ(det.markers, b.marker_count());
+  for (std::size_t i = 0; i < det.ids.size(); ++i) {
+    const Vec3 p = BoardCornerPosition(b, det.ids[i]) * 1e3 * ppm + Vec3(100, 100, 0);
+    EXPECT_NEAR(det.pixels[i].x(), p.x(), 0.15) << det.ids[i];
+    EXPECT_NEAR(det.pixels[i].y(), p.y(), 0.15) << det.ids[i];
+  }
 }
 
 TEST(Board, ChessboardSvgIsAChessboard) {
@@ -107,6 +122,18 @@ TEST(Board, ChessboardSvgIsAChessboard) {
   std::vector<cv::Point2f> corners;
   ASSERT_TRUE(cv::findChessboardCornersSB(page, cv::Size(b.inner_x(), b.inner_y()), corners));
   EXPECT_EQ(static_cast<int>(corners.size()), b.corner_count());
+  // DetectBoard's corners sit on the print's corners in the project's pixel convention (the
+  // detector's order may start at either end of the board).
+  cv::Mat soft;
+  cv::GaussianBlur(page, soft, cv::Size(0, 0), 1.5);
+  const BoardDetection det = DetectBoard(soft, b, 6);
+  ASSERT_TRUE(det.usable()) << det.problem;
+  ASSERT_EQ(static_cast<int>(det.ids.size()), b.corner_count());
+  for (const Eigen::Vector2d& p : det.pixels) {
+    const Eigen::Vector2d mm = (p - Eigen::Vector2d(80, 80)) / 8.0 / b.square_mm;  // in squares
+    EXPECT_NEAR(mm.x() * b.square_mm * 8.0, std::round(mm.x()) * b.square_mm * 8.0, 0.15) << p.transpose();
+    EXPECT_NEAR(mm.y() * b.square_mm * 8.0, std::round(mm.y()) * b.square_mm * 8.0, 0.15) << p.transpose();
+  }
 }
 
 }  // namespace
