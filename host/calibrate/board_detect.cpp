@@ -53,12 +53,22 @@ void RefineCorners(const cv::Mat& grey, const std::vector<cv::Point2f>& obstacle
 
 void DetectChessboard(const cv::Mat& grey, const BoardSpec& b, std::vector<cv::Point2f>& corners,
                       std::vector<int>& ids) {
-  const int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY;
+  const int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY;
   if (!cv::findChessboardCornersSB(grey, cv::Size(b.inner_x(), b.inner_y()), corners, flags)) {
     corners.clear();
     return;
   }
   for (int i = 0; i < static_cast<int>(corners.size()); ++i) ids.push_back(i);
+}
+
+// Corners all in one board row or one board column determine no plane.
+bool OnOneLine(const std::vector<int>& ids, const BoardSpec& b) {
+  bool one_row = true, one_col = true;
+  for (int id : ids) {
+    one_row = one_row && id / b.inner_x() == ids.front() / b.inner_x();
+    one_col = one_col && id % b.inner_x() == ids.front() % b.inner_x();
+  }
+  return one_row || one_col;
 }
 
 }  // namespace
@@ -85,6 +95,8 @@ BoardDetection DetectBoard(const cv::Mat& grey, const BoardSpec& b, int min_corn
   } else if (static_cast<int>(d.ids.size()) < min_corners) {
     d.problem = std::to_string(d.ids.size()) + " corners found, fewer than the " + std::to_string(min_corners) +
                 " a view needs";
+  } else if (OnOneLine(d.ids, b)) {
+    d.problem = "the corners found lie on one row or column of the board (no homography from a line)";
   }
   return d;
 }

@@ -1,5 +1,6 @@
 #include "host/calibrate/table_axis.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -79,9 +80,7 @@ Vec3 FitCommonCentre(const std::map<std::pair<int, int>, Track>& tracks, const V
 
 double Wrap180(double deg) { return std::remainder(deg, 360.0); }
 
-}  // namespace
-
-TableAxisFit FitTableAxis(const std::vector<SweepStop>& stops, const BoardSpec& b) {
+void CheckStops(const std::vector<SweepStop>& stops) {
   std::map<int, std::vector<double>> angles;
   for (const SweepStop& s : stops) angles[s.sweep].push_back(s.angle_deg);
   if (angles.empty()) throw Error("no sweep stops", Code::kNotFound);
@@ -92,79 +91,92 @@ TableAxisFit FitTableAxis(const std::vector<SweepStop>& stops, const BoardSpec& 
                       std::to_string(*hi - *lo) + " deg; the axis needs >= 3 stops over >= 10 deg",
                   Code::kNotFound);
   }
-  const std::map<std::pair<int, int>, Track> tracks = Tracks(stops, b);
-  const Vec3 n = MeanTurnAxis(stops);
-  const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+}
 
-  TableAxisFit f;
-  Vec3 all_mean = Vec3::Zero();
-  for (const auto& [key, t] : tracks) all_mean += Mean(t.points) / static_cast<double>(tracks.size());
-  std::vector<double> radius;
-  const Vec3 axis_point = FitCommonCentre(tracks, all_mean, e1, e2, radius);
+// Corners off their circle's plane (across the axis n through p) and off their circle.
+void CircleResiduals(const std::map<std::pair<int, int>, Track>& tracks, const Vec3& n, const Vec3& p,
+                     const std::vector<double>& radius, TableAxisFit& f) {
   double plane_ss = 0, circle_ss = 0;
   int samples = 0;
   std::size_t ti = 0;
   for (const auto& [key, t] : tracks) {
-    const double h0 = (Mean(t.points) - axis_point).dot(n);
-    for (std::size_t i = 0; i < t.points.size(); ++i) {
-      const Vec3 d = t.points[i] - axis_point;
+    const double h0 = (Mean(t.points) - p).dot(n);
+    for (const Vec3& q : t.points) {
+      const Vec3 d = q - p;
       const double h = d.dot(n);
       plane_ss += (h - h0) * (h - h0);
-      const double radial = (d - h * n).norm() - radius[ti];
-      circle_ss += radial * radial;
+      circle_ss += std::pow((d - h * n).norm() - radius[ti], 2);
       ++samples;
     }
     ++ti;
   }
-  f.axis_cam = n;
-  // The angles say which way is up; an upright board says so too (its y runs down the page).
-  const Vec3 board_down = stops.front().cam_from_board.linear().col(1);
-  if (board_down.dot(n) > 0)
-    throw Error("the table turns clockwise seen from above as its angle grows (or the board stands upside down): "
-                "the table frame needs angles that grow counter-clockwise; reverse the turntable's direction",
-                Code::kInvalidArgument);
   f.tracks = static_cast<int>(tracks.size());
   f.plane_rms_mm = std::sqrt(plane_ss / samples) * 1e3;
   f.circle_rms_mm = std::sqrt(circle_ss / samples) * 1e3;
+}
 
-  // x: the first sweep's board x at angle 0, each stop's turned back by its angle.
+// The table frame on the axis (n through p): see table_axis.h for x and the origin.
+Pose3 TableFrame(const std::vector<SweepStop>& stops, const BoardSpec& b, const Vec3& n, const Vec3& p) {
   const int first = stops.front().sweep;
   Vec3 x = Vec3::Zero();
-  for (const SweepStop& s : stops) {
-    if (s.sweep != first) continue;
-    const Vec3 bx = Eigen::AngleAxisd(-s.angle_deg * M_PI / 180, n) * s.cam_from_board.linear().col(0);
-    x += bx - bx.dot(n) * n;
-  }
-  x.normalize();
-  const Vec3 y = n.cross(x);
-  // Origin: table_offset below the mean height of the first sweep's lowest row of corners.
   double height = 0;
   int count = 0;
   for (const SweepStop& s : stops) {
     if (s.sweep != first) continue;
+    // The board's x at angle 0: this stop's turned back by its angle, into the table plane.
+    const Vec3 bx = Eigen::AngleAxisd(-s.angle_deg * M_PI / 180, n) * s.cam_from_board.linear().col(0);
+    x += bx - bx.dot(n) * n;
     for (int col = 0; col < b.inner_x(); ++col) {
-      height += (s.cam_from_board * BoardCornerPosition(b, (b.inner_y() - 1) * b.inner_x() + col) - axis_point).dot(n);
+      height += (s.cam_from_board * BoardCornerPosition(b, (b.inner_y() - 1) * b.inner_x() + col) - p).dot(n);
       ++count;
     }
   }
-  const Vec3 origin = axis_point + (height / count - b.table_offset_mm * 1e-3) * n;
-  f.cam_from_table = Pose3::Identity();
-  f.cam_from_table.linear().col(0) = x;
-  f.cam_from_table.linear().col(1) = y;
-  f.cam_from_table.linear().col(2) = n;
-  f.cam_from_table.translation() = origin;
+  x.normalize();
+  Pose3 cam_from_table = Pose3::Identity();
+  cam_from_table.linear().col(0) = x;
+  cam_from_table.linear().col(1) = n.cross(x);
+  cam_from_table.linear().col(2) = n;
+  // table_offset_mm below the mean height of the first placement's lowest row of corners.
+  cam_from_table.translation() = p + (height / count - b.table_offset_mm * 1e-3) * n;
+  return cam_from_table;
+}
 
-  // The turned angle of each stop against its commanded angle, after one common offset.
+// The board's turned angle at each stop of the first placement against its commanded angle,
+// after one common offset.
+double AngleRmsDeg(const std::vector<SweepStop>& stops, const Pose3& cam_from_table) {
   std::vector<double> diff;
   for (const SweepStop& s : stops) {
-    if (s.sweep != first) continue;
-    const Vec3 bx = f.cam_from_table.linear().transpose() * s.cam_from_board.linear().col(0);
+    if (s.sweep != stops.front().sweep) continue;
+    const Vec3 bx = cam_from_table.linear().transpose() * s.cam_from_board.linear().col(0);
     diff.push_back(Wrap180(std::atan2(bx.y(), bx.x()) * 180 / M_PI - s.angle_deg));
   }
   double mean = 0, ss = 0;
-  for (double d : diff) mean += d / diff.size();
+  for (double d : diff) mean += d / static_cast<double>(diff.size());
   for (double d : diff) ss += (d - mean) * (d - mean);
-  f.angle_rms_deg = std::sqrt(ss / diff.size());
+  return std::sqrt(ss / static_cast<double>(diff.size()));
+}
+
+}  // namespace
+
+TableAxisFit FitTableAxis(const std::vector<SweepStop>& stops, const BoardSpec& b) {
+  CheckStops(stops);
+  TableAxisFit f;
+  const Vec3 n = MeanTurnAxis(stops);
+  // The angles say which way is up; an upright board says so too (its y runs down the page).
+  if (stops.front().cam_from_board.linear().col(1).dot(n) > 0)
+    throw Error("the table turns clockwise seen from above as its angle grows (or the board stands upside down): "
+                "the table frame needs angles that grow counter-clockwise; reverse the turntable's direction",
+                Code::kInvalidArgument);
+  f.axis_cam = n;
+  const std::map<std::pair<int, int>, Track> tracks = Tracks(stops, b);
+  Vec3 all_mean = Vec3::Zero();
+  for (const auto& [key, t] : tracks) all_mean += Mean(t.points) / static_cast<double>(tracks.size());
+  const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  std::vector<double> radius;
+  const Vec3 axis_point = FitCommonCentre(tracks, all_mean, e1, e2, radius);
+  CircleResiduals(tracks, n, axis_point, radius, f);
+  f.cam_from_table = TableFrame(stops, b, n, axis_point);
+  f.angle_rms_deg = AngleRmsDeg(stops, f.cam_from_table);
   return f;
 }
 

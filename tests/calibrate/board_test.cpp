@@ -157,3 +157,25 @@ TEST(Board, RepoSvgsComeFromTheirBoardFiles) {
 
 }  // namespace
 }  // namespace er
+
+namespace er {
+namespace {
+
+// Only square rows 1 and 2 of the print visible: the markers there give corner row 1 alone.
+TEST(Board, CornersOnOneRowAreRefused) {
+  const BoardSpec b = Charuco75();
+  const BoardDrawing d = DrawBoard(b);
+  const double ppm = 14.0;
+  const cv::Mat board = RasteriseSvgBoard(BoardSvg(b, d), b, d, ppm);
+  cv::Mat page(board.rows + 200, board.cols + 200, CV_8U, cv::Scalar(255));
+  const int sq = static_cast<int>(b.square_mm * ppm);
+  board(cv::Rect(0, sq, board.cols, 2 * sq)).copyTo(page(cv::Rect(100, 100 + sq, board.cols, 2 * sq)));
+  cv::GaussianBlur(page, page, cv::Size(0, 0), 1.5);
+  const BoardDetection det = DetectBoard(page, b, 4);
+  ASSERT_GE(det.ids.size(), 4u);
+  for (int id : det.ids) EXPECT_EQ(id / b.inner_x(), 1) << id;
+  EXPECT_NE(det.problem.find("one row or column"), std::string::npos) << det.problem;
+}
+
+}  // namespace
+}  // namespace er

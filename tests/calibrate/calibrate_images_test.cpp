@@ -144,6 +144,36 @@ TEST(CalibrateImages, LeavesOutAndNamesAnImageWithoutTheBoard) {
   EXPECT_EQ(c.ToJson()["provenance"]["left_out"].size(), 3u);
 }
 
+// A chessboard has no markers, so the whole board must be in view: the boards stay nearer the
+// image centre (findChessboardCornersSB takes seconds to give up on a view that cuts the board).
+TEST(CalibrateImages, AChessboardGivesTheLensToo) {
+  test::SyntheticBoard sb;
+  sb.chessboard = true;
+  sb.squares_x = 9;
+  sb.squares_y = 7;
+  sb.square_m = 0.020;
+  sb.marker_m = 0.015;  // unused by a chessboard's drawing
+  BoardSpec spec;
+  spec.type = BoardSpec::Type::kChessboard;
+  spec.squares_x = 9;
+  spec.squares_y = 7;
+  spec.square_mm = 20;
+  TempDir dir;
+  test::WriteViews(test::RenderViews(test::TrueLens(), sb, test::VariedPoses(test::TrueLens(), sb, 12, 0.45)), dir.path);
+  const ImagesCalibration c = CalibrateFromImages(dir.path, spec, IntrinsicsOptions{});
+  const Intrinsics t = test::TrueLens(), &e = c.intrinsics.camera;
+  for (const LeftOutImage& l : c.left_out) EXPECT_EQ(l.reason, "chessboard not found") << l.image;
+  EXPECT_GE(c.intrinsics.view_names.size(), 10u);
+  EXPECT_NEAR(e.fx / t.fx, 1.0, 0.002) << e.fx;
+  EXPECT_NEAR(e.fy / t.fy, 1.0, 0.002) << e.fy;
+  EXPECT_NEAR(e.cx, t.cx, 1.0);
+  EXPECT_NEAR(e.cy, t.cy, 1.0);
+  EXPECT_LE(c.intrinsics.rms_px, 0.25);
+  std::printf("chessboard: %zu views used, %zu left out; fx %.3f fy %.3f cx %.3f cy %.3f rms %.4f coverage %.3f\n",
+              c.intrinsics.view_names.size(), c.left_out.size(), e.fx, e.fy, e.cx, e.cy, c.intrinsics.rms_px,
+              c.intrinsics.coverage);
+}
+
 int RunCmd(const std::string& cmd, std::string* err = nullptr) {
   const std::string errfile = "/tmp/er_calib_err_" + std::to_string(getpid());
   const int rc = std::system((cmd + " >/dev/null 2>" + errfile).c_str());

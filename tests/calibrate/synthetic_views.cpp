@@ -49,13 +49,14 @@ Intrinsics TrueLens() {
   return k;
 }
 
-std::vector<Pose3> VariedPoses(const Intrinsics& k, const SyntheticBoard& b, int n) {
+std::vector<Pose3> VariedPoses(const Intrinsics& k, const SyntheticBoard& b, int n, double spread) {
   std::vector<Pose3> poses;
   // Board centres on a 5 x 4 pattern over the image, the outer ones half off the image so the
   // corners reach its edges; tilts of 25-40 deg about axes that turn from view to view.
   const double us[5] = {0.12, 0.31, 0.5, 0.69, 0.88}, vs[4] = {0.13, 0.38, 0.62, 0.87};
   for (int i = 0; i < n; ++i) {
-    const double u = us[i % 5] * k.width, v = vs[(i / 5 + i) % 4] * k.height;
+    const double u = (0.5 + spread * (us[i % 5] - 0.5)) * k.width;
+    const double v = (0.5 + spread * (vs[(i / 5 + i) % 4] - 0.5)) * k.height;
     const double tilt = 25 + 15 * ((i * 7) % 4) / 3.0;
     const double axis = (i * 67) % 360;
     const double spin = ((i * 37) % 40) - 20;
@@ -86,9 +87,17 @@ SyntheticSet RenderViews(const Intrinsics& truth, const SyntheticBoard& b, const
                                       cv::aruco::getPredefinedDictionary(b.dictionary));
   const double ppm = b.px_per_mm * 1e3;  // drawing pixels per metre
   cv::Mat drawing;
-  board->draw(cv::Size(static_cast<int>(std::lround(b.squares_x * b.square_m * ppm)),
-                       static_cast<int>(std::lround(b.squares_y * b.square_m * ppm))),
-              drawing, 0, 1);
+  const cv::Size size(static_cast<int>(std::lround(b.squares_x * b.square_m * ppm)),
+                      static_cast<int>(std::lround(b.squares_y * b.square_m * ppm)));
+  if (b.chessboard) {
+    drawing = cv::Mat(size, CV_8U, cv::Scalar(255));
+    const int sq = static_cast<int>(std::lround(b.square_m * ppm));
+    for (int y = 0; y < b.squares_y; ++y)
+      for (int x = 0; x < b.squares_x; ++x)
+        if ((x + y) % 2 == 0) drawing(cv::Rect(x * sq, y * sq, sq, sq)).setTo(0);
+  } else {
+    board->draw(size, drawing, 0, 1);
+  }
   // Every sample's ray, once for all views.
   const int W = truth.width * kSamples, H = truth.height * kSamples;
   std::vector<Eigen::Vector3f> rays(static_cast<std::size_t>(W) * H);
