@@ -15,9 +15,12 @@ cv::Mat ResidualPicture(const std::vector<cv::Mat>& images, const std::vector<Ca
   const double scale = std::min(1.0, tile_width / static_cast<double>(images[0].cols));
   const cv::Size tile(static_cast<int>(images[0].cols * scale), static_cast<int>(images[0].rows * scale));
   cv::Mat mosaic(tile.height * rows, tile.width * cols, CV_8UC3, cv::Scalar(0, 0, 0));
+  // The worst view first (what to look at), then views spread over the set.
+  const std::size_t worst = static_cast<std::size_t>(
+      std::max_element(r.view_rms_px.begin(), r.view_rms_px.end()) - r.view_rms_px.begin());
   for (int t = 0; t < n; ++t) {
-    // Views spread over the set, first and last included.
-    const std::size_t v = n == 1 ? 0 : static_cast<std::size_t>(t) * (images.size() - 1) / (n - 1);
+    std::size_t v = worst;
+    if (t > 0) v = n == 2 ? (worst == 0 ? images.size() - 1 : 0) : static_cast<std::size_t>(t - 1) * (images.size() - 1) / (n - 2);
     cv::Mat bgr, small;
     if (images[v].channels() == 1) cv::cvtColor(images[v], bgr, cv::COLOR_GRAY2BGR); else bgr = images[v];
     cv::resize(bgr, small, tile, 0, 0, cv::INTER_AREA);
