@@ -9,6 +9,8 @@
 #include "common/mesh.h"
 #include "common/range_scan.h"
 #include "common/status.h"
+#include "host/reconstruct/laser_profile.h"
+#include "host/reconstruct/profile_cloud.h"
 #include "host/reconstruct/register_scans.h"
 #include "host/reconstruct/scan_cloud.h"
 #include "host/reconstruct/surface.h"
@@ -18,6 +20,8 @@ namespace er {
 struct ReconstructOptions {
   // Per scan: grid normals, grazing-angle and outlier filters.
   ScanCloudOptions scan;
+  // Line-laser profiles: outliers, table, normals (grids use `scan` and `registration`).
+  ProfileCloudOptions profile;
   // Angle prior, pairwise ICP, pose graph.
   RegistrationOptions registration;
   // Poisson, trim, decimation, attributes.
@@ -50,6 +54,20 @@ ReconstructResult Reconstruct(const std::vector<RangeScan>& scans,
 ReconstructResult ReconstructClouds(const std::vector<ScanCloud>& clouds,
                                     const std::vector<double>& angles_deg,
                                     const ReconstructOptions& options, double scan_seconds = 0.0);
+
+// The same from line-laser profiles (profile_cloud.h): one cloud in the world frame, no
+// registration (the calibration places every profile), the table top (world z = 0) as the
+// surface's floor, options.surface as LineLaserSurfaceOptions gives it.
+// registration.world_from_scan stays empty; scan_points holds the cloud's size.
+// What the line-laser path changes in the surface options: pieces with >= 1 % of the largest's
+// triangles are kept (a part whose joint no profile saw: the sim cat's ring tail), and no
+// support trim (a line laser leaves overhangs facing away from camera and lasers unseen; the
+// trim's flat caps there stray farther than Poisson's own closure: 0.66 against 0.42 mm mean
+// on the sim cat), the table top (world z = 0) as the floor.
+SurfaceOptions LineLaserSurfaceOptions(SurfaceOptions surface);
+ReconstructResult ReconstructProfiles(const std::vector<LaserProfile>& profiles,
+                                      const Pose3& cam_from_table,
+                                      const ReconstructOptions& options);
 
 // registration.json: {"scans": [{"file": ..., "world_from_scan": 16 numbers row-major}]}.
 nlohmann::json RegistrationJson(const std::vector<std::string>& files,

@@ -20,15 +20,24 @@ namespace {
 
 using Mesh = open3d::geometry::TriangleMesh;
 
-// Keeps only the connected piece with most triangles (Poisson and trimming leave islands).
-void KeepLargestComponent(Mesh& m, std::size_t* components = nullptr) {
+// Keeps the connected piece with most triangles, and the pieces with at least `share` of its
+// triangles (Poisson and trimming leave islands; an object part whose joint no scan saw is one
+// too). components: how many are kept.
+void KeepLargestComponent(Mesh& m, double share, std::size_t* components = nullptr) {
   if (m.triangles_.empty()) return;
   auto [cluster, counts, areas] = m.ClusterConnectedTriangles();
   if (components) *components = counts.size();
   if (counts.size() <= 1) return;
-  const int best = static_cast<int>(std::max_element(counts.begin(), counts.end()) - counts.begin());
+  const std::size_t most = *std::max_element(counts.begin(), counts.end());
+  std::vector<bool> keep(counts.size());
+  std::size_t kept = 0;
+  for (std::size_t c = 0; c < counts.size(); ++c) {
+    keep[c] = counts[c] == most || (share > 0.0 && counts[c] >= share * most);
+    kept += keep[c] ? 1 : 0;
+  }
+  if (components) *components = kept;
   std::vector<bool> drop(m.triangles_.size());
-  for (std::size_t t = 0; t < drop.size(); ++t) drop[t] = cluster[t] != best;
+  for (std::size_t t = 0; t < drop.size(); ++t) drop[t] = !keep[cluster[t]];
   m.RemoveTrianglesByMask(drop);
   m.RemoveUnreferencedVertices();
 }
@@ -88,6 +97,8 @@ Status SurfaceOptions::Check() const {
   if (floor.allFinite() && std::abs(floor.head<3>().norm() - 1.0) > 1e-6)
     return {Code::kInvalidArgument, "floor needs a unit normal"};
   if (floor_band < 0.0) return {Code::kInvalidArgument, "floor_band must be >= 0"};
+  if (!(component_share >= 0.0 && component_share <= 1.0))
+    return {Code::kInvalidArgument, "component_share must be in [0, 1]"};
   if (triangles < 4) return {Code::kInvalidArgument, "triangles must be >= 4"};
   if (reflectance_neighbours < 1)
     return {Code::kInvalidArgument, "reflectance_neighbours must be >= 1"};
@@ -194,12 +205,12 @@ TriMesh BuildSurface(const std::vector<ScanCloud>& scans, const std::vector<Pose
 
   lap("poisson + trim mask");
   Mesh closed = *poisson;
-  KeepLargestComponent(closed);
+  KeepLargestComponent(closed, o.component_share);
   Mesh surface = closed;
   if (rep.trimmed_vertices > 0) {
     Mesh trimmed = *poisson;
     trimmed.RemoveVerticesByMask(drop);
-    KeepLargestComponent(trimmed);
+    KeepLargestComponent(trimmed, o.component_share);
     TriMesh capped = o3d::FromOpen3D(trimmed);
     const HoleFillReport fill = FillHolesWithFans(capped);
     rep.hole_loops = fill.loops;
@@ -215,7 +226,7 @@ TriMesh BuildSurface(const std::vector<ScanCloud>& scans, const std::vector<Pose
           o.threads == 0 ? -1 : o.threads);
       if (again && !again->triangles_.empty()) {
         filled = *again;
-        KeepLargestComponent(filled);
+        KeepLargestComponent(filled, o.component_share);
       }
     }
     if (Closed(filled) || !o.require_closed) {
@@ -231,13 +242,13 @@ TriMesh BuildSurface(const std::vector<ScanCloud>& scans, const std::vector<Pose
                                                std::numeric_limits<double>::infinity(), 1.0);
   dec->RemoveDegenerateTriangles();
   dec->RemoveUnreferencedVertices();
-  KeepLargestComponent(*dec, &rep.components);
+  KeepLargestComponent(*dec, o.component_share, &rep.components);
   if (!Closed(*dec)) {
     // Quadric collapses can leave a non-manifold edge; cut it out and cap the hole it leaves.
     TriMesh t = o3d::FromOpen3D(*dec);
     rep.repaired_loops += FillHolesWithFans(t).loops;
     *dec = o3d::ToOpen3D(t);
-    KeepLargestComponent(*dec, &rep.components);
+    KeepLargestComponent(*dec, o.component_share, &rep.components);
   }
   // Open3D's quadric decimation does not test for fold-overs: cut out the triangles that
   // intersect (with their vertex neighbours) and cap the small holes left (all pairs test).
@@ -258,7 +269,7 @@ TriMesh BuildSurface(const std::vector<ScanCloud>& scans, const std::vector<Pose
     TriMesh t = o3d::FromOpen3D(*dec);
     rep.repaired_loops += FillHolesWithFans(t).loops;
     *dec = o3d::ToOpen3D(t);
-    KeepLargestComponent(*dec, &rep.components);
+    KeepLargestComponent(*dec, o.component_share, &rep.components);
     rep.intersections_repaired += pairs.size();
   }
   if (SignedVolume(*dec) < 0.0) {

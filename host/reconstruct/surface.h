@@ -43,6 +43,10 @@ struct SurfaceOptions {
   // instead of staying flat fans. Off: on the bunny it costs a second Poisson and moves the
   // reference p95 from 1.57 to 1.63 mm; fans that cut the surface are repaired below anyway.
   bool recap_poisson = false;
+  // The surface keeps its largest connected piece, and every piece with at least this share of
+  // its triangles (0: the largest alone). Profiles may see an object's part and not its joint
+  // (the default sim object's ring tail), and Poisson then makes the part a piece of its own.
+  double component_share = 0.0;
   // Quadric decimation target (triangles).
   int triangles = 10000;
   // Reflectance per vertex: inverse-distance mean of this many nearest scan points.
@@ -69,7 +73,7 @@ struct SurfaceReport {
   bool vertex_manifold = false;
   bool watertight = false;          // only with check_self_intersection
   bool self_intersecting = false;
-  std::size_t components = 0;
+  std::size_t components = 0;        // connected pieces kept
   double seconds = 0.0;
 };
 
