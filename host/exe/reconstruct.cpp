@@ -1,11 +1,11 @@
 // etex reconstruct DATASET [--out DIR] [--triangles N] [--json] [--truth MESH]: the 3D model
-// from the capture's range pass (registration, Poisson surface, decimation).
+// from the capture's range pass, of whichever shape it is (host/reconstruct/range_pass.h).
 #include <cstdio>
 
 #include "common/dataset.h"
 #include "common/log.h"
 #include "host/exe/commands.h"
-#include "host/reconstruct/dataset_scans.h"
+#include "host/reconstruct/range_pass.h"
 #include "host/reconstruct/truth_score.h"
 
 namespace er {
@@ -14,12 +14,15 @@ int RunReconstruct(int argc, char** argv) {
   std::string dataset, out, truth, log_level = "info";
   bool json = false;
   ReconstructOptions o;
-  CLI::App app{"Build the 3D model from the capture's range pass: per-scan normals and filters, "
-               "registration from the tags' table angles (pairwise point-to-plane ICP, pose "
-               "graph, multi-view ICP), Poisson surface trimmed to the scans' support, quadric "
-               "decimation, normals and reflectance per vertex. Writes DIR/registration.json, "
-               "DIR/mesh.ply and DIR/reconstruct.json. With a rig calibration the mesh is in the "
-               "rig's world (table frame at angle 0), else in the first scan's frame.",
+  CLI::App app{"Build the 3D model from the capture's range pass, by its shape. Organised range "
+               "grids: per-scan normals and filters, registration from the tags' table angles "
+               "(pairwise point-to-plane ICP, pose graph, multi-view ICP). Line-laser profiles: "
+               "one cloud placed by the calibration's cam_from_table (no registration), outlier "
+               "and table removal, normals facing the camera. Then for both: Poisson surface, "
+               "quadric decimation, normals and reflectance per vertex. Writes "
+               "DIR/registration.json, DIR/mesh.ply and DIR/reconstruct.json. With a rig "
+               "calibration the mesh is in the rig's world (table frame at angle 0), else in the "
+               "first scan's frame.",
                "etex reconstruct"};
   app.add_option("dataset", dataset, "the capture folder")->required();
   app.add_option("--out", out, "output folder (default DATASET/etex)");
@@ -30,7 +33,8 @@ int RunReconstruct(int argc, char** argv) {
                                "figures, seconds) as one JSON object");
   app.add_option("--truth", truth,
                  "score the mesh against this reference mesh (same frame, e.g. "
-                 "DATASET/ground_truth/mesh.ply): adds \"truth\" to the report");
+                 "DATASET/ground_truth/mesh.ply), both ways on area samples, with the share of "
+                 "the reference within 0.5 mm of ours: adds \"truth\" to the report");
   app.add_option("--threads", o.surface.threads, "worker threads of the multi-view ICP, and with --nondeterministic of Poisson (0: all cores)")
       ->capture_default_str();
   bool nondeterministic = false;
@@ -53,33 +57,24 @@ int RunReconstruct(int argc, char** argv) {
   TriMesh truth_mesh;
   if (!truth.empty()) ThrowIfError(ReadMeshPly(truth, truth_mesh));  // fail before the work
 
-  DatasetScans scans = LoadDatasetScans(d, o);
-  log->info("{} scans read ({:.2f} s); axis from {}", scans.files.size(), scans.seconds,
-            scans.axis_source);
-  ReconstructResult r = ReconstructClouds(scans.clouds, scans.angles_deg, o, scans.seconds);
-  ToDatasetWorld(scans, r);
-  nlohmann::json report = ReconstructReportJson(scans.files, r);
-  const nlohmann::json reg = DatasetRegistrationJson(scans, r);
-  report["world"] = reg["world"];
-  report["axis_source"] = scans.axis_source;
-  for (std::size_t i = 0; i < report["scans"].size(); ++i) {
-    report["scans"][i]["world_from_scan"] = reg["scans"][i]["world_from_scan"];
-    report["scans"][i]["table_angle_deg"] = scans.angles_deg[i];
-  }
-  double rms2 = 0;
-  for (const auto& p : r.registration.pairs) rms2 += p.rms * p.rms;
-  if (!r.registration.pairs.empty())
-    report["pairs_rms_m"] = std::sqrt(rms2 / r.registration.pairs.size());
+  const RangePassKind& kind = RangePassKindOf(d);
+  log->info("range pass: {}", kind.Name());
+  RangePassOutput rp = kind.Reconstruct(d, o);
+  const ReconstructResult& r = rp.result;
+  nlohmann::json& report = rp.report;
   if (!truth.empty()) {
-    const TruthScore ts = ScoreAgainstTruth(r.mesh, truth_mesh);
+    TruthScoreOptions so;
+    if (rp.world_is_table) so.floor << 0.0, 0.0, 1.0, 0.0;  // the table top: not scored
+    const TruthScore ts = ScoreAgainstTruth(r.mesh, truth_mesh, so);
     report["truth"] = TruthScoreJson(ts);
     report["truth"]["file"] = truth;
-    log->info("against {}: mean {:.3f} mm ({:.3f} % of {:.1f} mm), p95 {:.3f} mm; truth to ours "
-              "mean {:.3f} mm",
+    log->info("against {}: ours to truth mean {:.3f} mm ({:.3f} % of {:.1f} mm), p95 {:.3f} mm; "
+              "truth to ours mean {:.3f} mm, p95 {:.3f} mm, {:.2f} % within {:.2f} mm",
               truth, ts.ours_to_truth.mean * 1e3, ts.ours_to_truth.mean * 100 / ts.diagonal_m,
-              ts.diagonal_m * 1e3, ts.ours_to_truth.p95 * 1e3, ts.truth_to_ours.mean * 1e3);
+              ts.diagonal_m * 1e3, ts.ours_to_truth.p95 * 1e3, ts.truth_to_ours.mean * 1e3,
+              ts.truth_to_ours.p95 * 1e3, 100.0 * ts.truth_covered, ts.near_m * 1e3);
   }
-  WriteDatasetReconstruction(out, scans, r, report);
+  WriteRangePassOutput(out, rp);
   log->info("{}: {} triangles, {} vertices, {:.1f} s", out + "/mesh.ply", r.mesh.faces.size(),
             r.mesh.vertices.size(), r.seconds);
   if (json) std::printf("%s\n", report.dump(2).c_str());
