@@ -93,12 +93,16 @@ TEST(SimReconstructTest, MeshFromASmallCaptureIsWithinTolerance) {
                    test::SimScannerFromWorld(rig, 60.0 * i).inverse(), 0.2, 1.0,
                    "world_from_scan " + std::to_string(i));
 
-  const TruthScore ts = ScoreAgainstTruth(r.mesh, rig.scene->Mesh());
+  TruthScoreOptions so;
+  so.floor << 0.0, 0.0, 1.0, 0.0;  // the rig's world: the table top, the face no scan sees
+  const TruthScore ts = ScoreAgainstTruth(r.mesh, rig.scene->Mesh(), so);
   const double pct = 100.0 * ts.ours_to_truth.mean / ts.diagonal_m;
   std::printf("6 sim scans: %zu triangles in %.1f s; mesh to truth mean %.3f mm (%.3f %% of "
-              "%.1f mm), p95 %.3f mm; truth to mesh mean %.3f mm\n",
+              "%.1f mm), p95 %.3f mm; truth to mesh mean %.3f mm, p95 %.3f mm, %.2f %% within "
+              "%.1f mm\n",
               r.mesh.faces.size(), r.seconds, ts.ours_to_truth.mean * 1e3, pct,
-              ts.diagonal_m * 1e3, ts.ours_to_truth.p95 * 1e3, ts.truth_to_ours.mean * 1e3);
+              ts.diagonal_m * 1e3, ts.ours_to_truth.p95 * 1e3, ts.truth_to_ours.mean * 1e3,
+              ts.truth_to_ours.p95 * 1e3, 100 * ts.truth_covered, ts.near_m * 1e3);
   EXPECT_LE(pct, 0.5);
   EXPECT_LE(100.0 * ts.truth_to_ours.mean / ts.diagonal_m, 1.0);
   EXPECT_FALSE(r.mesh.normals.empty());
