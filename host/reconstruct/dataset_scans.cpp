@@ -2,7 +2,6 @@
 
 #include <chrono>
 
-#include "common/atomic_file.h"
 #include "common/log.h"
 #include "common/mesh.h"
 #include "common/range_scan.h"
@@ -135,15 +134,6 @@ nlohmann::json DatasetRegistrationJson(const DatasetScans& s, const ReconstructR
   }
   j["axis_source"] = s.axis_source;
   return j;
-}
-
-void WriteDatasetReconstruction(const std::string& out_dir, const DatasetScans& s,
-                                const ReconstructResult& r, const nlohmann::json& report) {
-  ThrowIfError(MakeDirs(out_dir));
-  ThrowIfError(WriteFileAtomic(out_dir + "/registration.json",
-                               DatasetRegistrationJson(s, r).dump(2) + "\n"));
-  ThrowIfError(WriteMeshPly(out_dir + "/mesh.ply", r.mesh));
-  ThrowIfError(WriteFileAtomic(out_dir + "/reconstruct.json", report.dump(2) + "\n"));
 }
 
 }  // namespace er

@@ -1,8 +1,8 @@
 #pragma once
-// The reconstruct stage on a dataset folder: reads the range pass (organised range scans from a
-// rig or `etex import stanford-range`, point clouds / meshes from `etex import ply|obj`), takes
-// the table angles from the tags and the table axis from the calibration (or the import
-// record), and writes the products.
+// The grid kind of range pass on a dataset folder (range_pass.h): reads the range pass
+// (organised range scans from a rig or `etex import stanford-range`, point clouds / meshes from
+// `etex import ply|obj`), takes the table angles from the tags and the table axis from the
+// calibration (or the import record).
 //
 // World frame of the products (registration.json "world"):
 //   "table"      the dataset has a calibration with scanner_from_table (a rig): the mesh and
@@ -42,10 +42,5 @@ void ToDatasetWorld(const DatasetScans& scans, ReconstructResult& result);
 
 // registration.json: RegistrationJson plus "world" ("table" | "first_scan") and a note.
 nlohmann::json DatasetRegistrationJson(const DatasetScans& scans, const ReconstructResult& result);
-
-// out_dir/registration.json, out_dir/mesh.ply and out_dir/reconstruct.json (the report),
-// atomically; creates out_dir.
-void WriteDatasetReconstruction(const std::string& out_dir, const DatasetScans& scans,
-                                const ReconstructResult& result, const nlohmann::json& report);
 
 }  // namespace er
