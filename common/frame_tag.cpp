@@ -27,6 +27,8 @@ nlohmann::json FrameTag::ToJson() const {
           {"pass", PassName(pass)},
           {"light_id", light_id},
           {"laser_on", laser_on},
+          {"laser", laser},
+          {"board_tilt", board_tilt},
           {"step_index", step_index},
           {"commanded_angle_deg", commanded_angle_deg},
           {"measured_angle_deg", measured_angle_deg},
@@ -80,6 +82,11 @@ Status FrameTag::FromJson(const nlohmann::json& j, FrameTag& out) {
     return {Code::kInvalidArgument, "tag.pass: expected range, colour or calibration, got " + pass};
   ER_RETURN_IF_ERROR(Get(j, "light_id", t.light_id));
   ER_RETURN_IF_ERROR(Get(j, "laser_on", t.laser_on));
+  ER_RETURN_IF_ERROR(Get(j, "laser", t.laser));
+  ER_RETURN_IF_ERROR(Get(j, "board_tilt", t.board_tilt));
+  if (!t.laser.empty() && !t.laser_on)
+    return {Code::kInvalidArgument, "tag.laser: names a laser, but laser_on is false"};
+  if (t.board_tilt < -1) return {Code::kInvalidArgument, "tag.board_tilt: expected -1 or an index"};
   ER_RETURN_IF_ERROR(Get(j, "step_index", t.step_index));
   ER_RETURN_IF_ERROR(Get(j, "commanded_angle_deg", t.commanded_angle_deg));
   ER_RETURN_IF_ERROR(Get(j, "measured_angle_deg", t.measured_angle_deg));

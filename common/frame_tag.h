@@ -21,6 +21,8 @@ struct FrameTag {
   Pass pass = Pass::kColour;
   int light_id = -1;                // which light was on; -1 when none (range pass)
   bool laser_on = false;
+  std::string laser;                // the line of the laser that was on ($.range_scanner.lasers); "" when none or unknown
+  int board_tilt = -1;              // calibration: index of the board's tilt (sim.board.tilts_deg); -1 when no board
   int step_index = 0;               // index of the table stop within the pass
   double commanded_angle_deg = 0;   // where the table was told to go
   double measured_angle_deg = 0;    // where the table says it is (encoder, step count or board)

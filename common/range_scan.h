@@ -1,6 +1,17 @@
 #pragma once
 // An organised range image: rows x cols grid cells, each with at most one point, in the
 // scanner's frame (metres), with the laser's reflectance (0..1) per point.
+//
+// Two scanners fill it:
+//  - a range finder ("sim"): its own rows x cols ray grid (calibration.scanner);
+//  - a line laser ("line-laser"): one laser's profile at one stop, rows = the camera image's
+//    rows (vertical stripe; its columns for a horizontal one) x cols = 1. Entry r is the stripe's
+//    sub-pixel peak on image row r, triangulated on that laser's calibrated plane, in the
+//    scanner frame (calibration.scanner_from_table; a line-laser rig sets it equal to
+//    cam_from_table, so it is the camera frame); reflectance = the peak's laser-on minus
+//    laser-off difference / 255. The peak's image column is the point's projection through
+//    calibration.camera (the point lies on that pixel's ray). The frame's tag names the laser
+//    (FrameTag::laser) and the stop (step_index, angles).
 #include <cstdint>
 #include <span>
 #include <string>

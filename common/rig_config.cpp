@@ -1,5 +1,6 @@
 #include "common/rig_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -91,7 +92,17 @@ void ReadScanner(JsonReader& r, RangeScannerConfig& s) {
   s.backend = r.Enum("backend", s.backend, {"sim", "line-laser"}, true);
   s.rows = static_cast<int>(r.Integer("rows", s.rows, 1, 8192));
   s.cols = static_cast<int>(r.Integer("cols", s.cols, 1, 8192));
-  s.laser_line = r.String("laser_line", s.laser_line);
+  const nlohmann::json* lasers = r.Raw("lasers");
+  if (lasers) {
+    bool ok = lasers->is_array() && !lasers->empty();
+    if (ok)
+      for (const auto& e : *lasers) ok = ok && e.is_string() && !e.get<std::string>().empty();
+    if (!ok) r.Fail("lasers", "expected a non-empty array of line names");
+    else s.lasers = lasers->get<std::vector<std::string>>();
+    std::set<std::string> seen;
+    for (const std::string& l : s.lasers)
+      if (!seen.insert(l).second) r.Fail("lasers", "line \"" + l + "\" appears twice");
+  }
   s.stripe = r.Enum("stripe", s.stripe, {"vertical", "horizontal"});
   s.peak_threshold = r.Number("peak_threshold", s.peak_threshold, 1, 255);
   s.peak_window = static_cast<int>(r.Integer("peak_window", s.peak_window, 1, 64));
@@ -108,6 +119,47 @@ void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
     l.intensity = lr.Number("intensity", l.intensity, 0, 100);
     s.lights.push_back(l);
   });
+  r.ObjectArray("lasers", [&](JsonReader& lr, std::size_t) {
+    SimConfig::Laser l;
+    l.line = lr.String("line", l.line, true);
+    l.origin_table = lr.Numbers("origin_table", l.origin_table, 3, true);
+    l.plane_table = lr.Numbers("plane_table", l.plane_table, 4, true);
+    l.power = lr.Number("power", l.power, 0, 1000);
+    l.width_mm = lr.Number("width_mm", l.width_mm, 0.01, 100);
+    l.colour = lr.Numbers("colour", l.colour, 3);
+    for (double c : l.colour)
+      if (c < 0) lr.Fail("colour", "components must not be negative");
+    if (l.plane_table.size() == 4 && l.origin_table.size() == 3) {
+      const Vec3 n(l.plane_table[0], l.plane_table[1], l.plane_table[2]);
+      const Vec3 o(l.origin_table[0], l.origin_table[1], l.origin_table[2]);
+      if (n.norm() < 1e-9) lr.Fail("plane_table", "the plane normal [nx, ny, nz] must not be zero");
+      else if (std::fabs(n.dot(o) + l.plane_table[3]) / n.norm() > 1e-3)
+        lr.Fail("plane_table", "must contain origin_table (within 1 mm): a laser fans its plane from its origin");
+      if (o.z() <= 0) lr.Fail("origin_table", "must lie above the table top (z > 0)");
+    }
+    s.lasers.push_back(l);
+  });
+  r.Object("table", [&](JsonReader& tr) {
+    s.table.radius_m = tr.Number("radius_m", s.table.radius_m, 0, 10);
+    s.table.albedo = tr.Number("albedo", s.table.albedo, 0, 1);
+    s.table.lit = tr.Bool("lit", s.table.lit);
+  });
+  if (r.Has("board")) {
+    SimConfig::Board b;
+    r.Object("board", [&](JsonReader& br) {
+      b.file = br.String("file", b.file);
+      const nlohmann::json* spec = br.Raw("spec");
+      if (spec) b.spec = *spec;
+      if (b.file.empty() == !spec) br.Fail("file", "give the board's file or its inline spec (one of them)");
+      b.tilts_deg = br.Numbers("tilts_deg", b.tilts_deg);
+      if (b.tilts_deg.empty()) br.Fail("tilts_deg", "needs at least one tilt");
+      for (double t : b.tilts_deg)
+        if (!(t >= 0 && t <= 80)) br.Fail("tilts_deg", "tilts lie in [0, 80] degrees back from upright");
+      b.margin_mm = br.Number("margin_mm", b.margin_mm, 0, 1000);
+      b.press_after_s = br.Number("press_after_s", b.press_after_s, 0, 3600);
+    });
+    s.board = b;
+  }
   s.ambient = r.Number("ambient", s.ambient, 0, 1);
   s.specular = r.Number("specular", s.specular, 0, 10);
   s.shininess = r.Number("shininess", s.shininess, 1, 10000);
@@ -160,7 +212,37 @@ void ReadPass(JsonReader& r, PassConfig& pc) {
     if (!ok) r.Fail("lights", "expected a non-empty array of light ids (integers >= 0)");
     else pc.lights = lights->get<std::vector<int>>();
   }
+  pc.board_tilts = static_cast<int>(r.Integer("board_tilts", pc.board_tilts, 0, 100));
+  if (pc.pass != "calibration" && pc.board_tilts > 0) r.Fail("board_tilts", "only a calibration pass changes the board");
   if (pc.pass == "range") pc.lights.clear();
+}
+
+// The lasers: a line-laser scanner needs a calibrated plane for each of its lasers; the
+// simulator's lasers switch on lines of $.lines.
+template <class Need>
+void CrossCheckLasers(const RigConfig& c, Problems& p, const Need& need) {
+  const std::vector<std::string>& lasers = c.range_scanner.lasers;
+  for (std::size_t i = 0; i < c.calibration.lasers.size(); ++i) {
+    const std::string& line = c.calibration.lasers[i].line;
+    const std::string where = "$.calibration.lasers[" + std::to_string(i) + "].line";
+    if (std::find(lasers.begin(), lasers.end(), line) == lasers.end())
+      p.Add(where, "laser \"" + line + "\" is not in $.range_scanner.lasers");
+    for (std::size_t k = 0; k < i; ++k)
+      if (c.calibration.lasers[k].line == line) p.Add(where, "laser \"" + line + "\" appears twice");
+  }
+  if (c.range_scanner.backend == "line-laser")
+    for (std::size_t i = 0; i < lasers.size(); ++i)
+      if (!c.calibration.FindLaser(lasers[i]))
+        p.Add("$.calibration.lasers", "needs the plane_cam of laser \"" + lasers[i] +
+                                          "\" ($.range_scanner.lasers[" + std::to_string(i) +
+                                          "]) for range_scanner.backend \"line-laser\"");
+  for (std::size_t i = 0; i < c.sim.lasers.size(); ++i) {
+    const std::string where = "$.sim.lasers[" + std::to_string(i) + "].line";
+    need(where, c.sim.lasers[i].line, "output");
+    for (std::size_t k = 0; k < i; ++k)
+      if (c.sim.lasers[k].line == c.sim.lasers[i].line)
+        p.Add(where, "laser \"" + c.sim.lasers[i].line + "\" appears twice");
+  }
 }
 
 // Checks across sections: every line a device names must exist with the right direction.
@@ -181,7 +263,9 @@ void CrossCheck(const RigConfig& c, Problems& p) {
     need("$.turntable.enable_line", c.turntable.enable_line, "output");
     need("$.turntable.index_line", c.turntable.index_line, "input");
   }
-  need("$.range_scanner.laser_line", c.range_scanner.laser_line, "output");
+  for (std::size_t i = 0; i < c.range_scanner.lasers.size(); ++i)
+    need("$.range_scanner.lasers[" + std::to_string(i) + "]", c.range_scanner.lasers[i], "output");
+  CrossCheckLasers(c, p, need);
   std::set<int> ids;
   for (std::size_t i = 0; i < c.lights.size(); ++i) {
     const std::string where = "$.lights[" + std::to_string(i) + "]";
@@ -197,6 +281,12 @@ void CrossCheck(const RigConfig& c, Problems& p) {
     if (!calibrated.insert(id).second) p.Add(where, "light id " + std::to_string(id) + " appears twice");
   }
   need("$.button.line", c.button.line, "input");
+  need("$.button.led_line", c.button.led_line, "output");
+  for (const auto& [name, prof] : c.profiles)
+    for (std::size_t i = 0; i < prof.passes.size(); ++i)
+      if (prof.passes[i].board_tilts > 0 && c.button.line.empty())
+        p.Add("$.profiles." + name + ".passes[" + std::to_string(i) + "].board_tilts",
+              "the rig waits for the button before each tilt: needs $.button.line");
   need("$.status_led_line", c.status_led_line, "output");
   for (const auto& [name, prof] : c.profiles) {
     for (std::size_t i = 0; i < prof.passes.size(); ++i) {
@@ -208,8 +298,6 @@ void CrossCheck(const RigConfig& c, Problems& p) {
     }
   }
   if (!c.profiles.count("default")) p.Add("$.profiles", "needs a \"default\" profile");
-  if (c.range_scanner.backend == "line-laser" && c.calibration.laser_plane_cam.size() != 4)
-    p.Add("$.calibration.laser.plane_cam", "required for range_scanner.backend \"line-laser\"");
   if (c.calibration.camera.width != c.camera.width ||
       c.calibration.camera.height != c.camera.height)
     p.Add("$.calibration.camera", "size differs from $.camera width/height");
@@ -217,12 +305,18 @@ void CrossCheck(const RigConfig& c, Problems& p) {
 
 }  // namespace
 
+const CalibrationConfig::Laser* CalibrationConfig::FindLaser(const std::string& line) const {
+  for (const Laser& l : lasers)
+    if (l.line == line) return &l;
+  return nullptr;
+}
+
 nlohmann::json CalibrationConfig::ToJson() const {
   nlohmann::json j = {{"camera", {{"intrinsics", IntrinsicsToJson(camera)},
                                   {"cam_from_table", PoseToJson(cam_from_table)}}},
                       {"scanner", {{"intrinsics", IntrinsicsToJson(scanner)},
                                    {"scanner_from_table", PoseToJson(scanner_from_table)}}}};
-  if (!laser_plane_cam.empty()) j["laser"] = {{"plane_cam", laser_plane_cam}};
+  for (const Laser& l : lasers) j["lasers"].push_back({{"line", l.line}, {"plane_cam", l.plane_cam}});
   for (const Light& l : lights)
     j["lights"].push_back({{"id", l.id}, {"position_table", {l.position_table.x(), l.position_table.y(), l.position_table.z()}}});
   return j;
@@ -249,6 +343,7 @@ Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string
   });
   root.Object("button", [&](JsonReader& r) {
     c.button.line = r.String("line", c.button.line);
+    c.button.led_line = r.String("led_line", c.button.led_line);
     c.button.debounce_ms = r.Number("debounce_ms", c.button.debounce_ms, 0, 1000);
     c.button.long_press_ms = r.Number("long_press_ms", c.button.long_press_ms, 1, 60000);
   });
@@ -262,11 +357,14 @@ Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string
       sr.Object("intrinsics", [&](JsonReader& kr) { ReadIntrinsics(kr, c.calibration.scanner); }, true);
       ReadPose(sr, "scanner_from_table", c.calibration.scanner_from_table, p, true);
     }, true);
-    r.Object("laser", [&](JsonReader& lr) {
-      std::vector<double>& plane = c.calibration.laser_plane_cam;
-      plane = lr.Numbers("plane_cam", plane, 4, true);
-      if (plane.size() == 4 && plane[0] * plane[0] + plane[1] * plane[1] + plane[2] * plane[2] < 1e-12)
+    r.ObjectArray("lasers", [&](JsonReader& lr, std::size_t) {
+      CalibrationConfig::Laser l;
+      l.line = lr.String("line", l.line, true);
+      l.plane_cam = lr.Numbers("plane_cam", l.plane_cam, 4, true);
+      const std::vector<double>& n = l.plane_cam;
+      if (n.size() == 4 && n[0] * n[0] + n[1] * n[1] + n[2] * n[2] < 1e-12)
         lr.Fail("plane_cam", "the plane normal [nx, ny, nz] must not be zero");
+      c.calibration.lasers.push_back(l);
     });
     r.ObjectArray("lights", [&](JsonReader& lr, std::size_t) {
       CalibrationConfig::Light l;

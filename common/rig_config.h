@@ -79,7 +79,9 @@ struct RangeScannerConfig {
   std::string backend = "sim";      // "sim" | "line-laser"
   int rows = 240;                   // grid rows of one range image
   int cols = 320;                   // grid columns
-  std::string laser_line = "laser"; // the laser the scanner switches
+  // The lasers the scanner switches, lines of $.lines (outputs), in the order their range frames
+  // are taken at each stop. "sim" switches the first; "line-laser" takes one profile per laser.
+  std::vector<std::string> lasers{"laser"};
   // line-laser: "vertical" (the stripe runs down the image: one peak per image row) or
   // "horizontal" (one peak per image column)
   std::string stripe = "vertical";
@@ -94,6 +96,9 @@ struct LightConfig {
 
 struct ButtonConfig {
   std::string line;                 // empty: the rig has no button (use rigd --scan)
+  // The button's own LED: lit while the rig waits for the person to do what a pass needs (prop
+  // the calibration board at its next tilt) and press the button; empty: none.
+  std::string led_line;
   double debounce_ms = 30.0;
   double long_press_ms = 1500.0;    // held this long: abort
 };
@@ -103,9 +108,15 @@ struct CalibrationConfig {
   Pose3 cam_from_table = Pose3::Identity();
   Intrinsics scanner;               // the range scanner's sampling grid as a pinhole
   Pose3 scanner_from_table = Pose3::Identity();
-  // The line laser's light plane in the camera frame, [nx, ny, nz, d] with n.X + d = 0 (metres);
-  // empty when the rig has no line-laser scanner.
-  std::vector<double> laser_plane_cam;
+  // Each line laser's light plane in the camera frame, [nx, ny, nz, d] with n.X + d = 0 (metres);
+  // empty when the rig has no line-laser scanner. `line` names the laser's line.
+  struct Laser {
+    std::string line;               // a line of $.range_scanner.lasers
+    std::vector<double> plane_cam;  // [nx, ny, nz, d]
+  };
+  std::vector<Laser> lasers;
+  // The calibrated laser on `line`; null when it has none.
+  const Laser* FindLaser(const std::string& line) const;
   // Where the rig's lights are (a point light each), as measured on the rig: what the colour
   // alignment uses to model shading and cast shadows. Empty: no light is known.
   struct Light {
@@ -122,6 +133,9 @@ struct PassConfig {
   double step_deg = 3.0;
   double start_deg = 0.0;
   std::vector<int> lights{0};       // colour passes: one pass per light id, in this order
+  // calibration: the stops are run once per board tilt; before each the rig waits for the
+  // person (button LED on, then a press). 0: no board changes, no wait.
+  int board_tilts = 0;
 };
 
 struct ProfileConfig {
@@ -148,6 +162,38 @@ struct SimConfig {
     double intensity = 1.0;
   };
   std::vector<Light> lights;
+  // A line laser: a point source at `origin_table` fanning the plane `plane_table` (which
+  // contains the origin) in the fixed frame; it lights what it sees while its line is on.
+  struct Laser {
+    std::string line;                         // a line of $.lines (output) that switches it
+    std::vector<double> origin_table{0, 0, 0};  // metres
+    std::vector<double> plane_table{1, 0, 0, 0};  // [nx, ny, nz, d], n.X + d = 0
+    double power = 1.5;                       // linear irradiance mid-sheet, square on, at the table centre's range (falls as 1/range)
+    double width_mm = 0.8;                    // the sheet's full width at half maximum
+    std::vector<double> colour{1.0, 0.04, 0.02};  // relative RGB (a red laser)
+  };
+  std::vector<Laser> lasers;
+  // The turntable's top: a disc at z = 0 of the fixed frame, centred on the axis.
+  struct Table {
+    double radius_m = 0.0;          // 0: no table top in the scene
+    double albedo = 0.04;           // grey, matte
+    // When false the disc receives laser light only: it stays black to the lights, as the
+    // object's colour frames were rendered before the disc existed.
+    bool lit = false;
+  };
+  Table table;
+  // A calibration board a person props on the table (hal/sim/sim_board.h reads its pattern). It
+  // is not in the scene until the rig asks for it: the button's LED ($.button.led_line) comes on
+  // before each tilt of a calibration pass, and the simulated person then takes the object off,
+  // props the board at the next tilt and presses the button.
+  struct Board {
+    std::string file;                 // a board description (JSON) ...
+    nlohmann::json spec;              // ... or the same fields inline
+    std::vector<double> tilts_deg{20.0, 45.0};  // back from upright, one per tilt
+    double margin_mm = 10.0;          // the white border around the pattern
+    double press_after_s = 5.0;       // the person presses the button this long after the LED
+  };
+  std::optional<Board> board;
   double ambient = 0.08;
   double specular = 0.45;           // Blinn-Phong specular weight
   double shininess = 60.0;

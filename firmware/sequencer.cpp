@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 
 #include "common/log.h"
 #include "common/range_scan.h"
@@ -28,6 +29,14 @@ FrameTag StopTag(Pass pass, int step, double commanded_deg, double measured_deg,
   tag.settled_ns = settled_ns;
   tag.device = device;
   return tag;
+}
+
+// What to check when a laser lights nothing: its wiring, its calibration, the stripe detector.
+std::string LaserFaultHint(const std::string& line) {
+  return "check $.range_scanner.lasers, $.lines." + line +
+         " (chip, offset, active_low: is this laser wired to that line?), its plane in "
+         "$.calibration.lasers, $.range_scanner.peak_threshold, and on a simulated rig "
+         "$.sim.lasers";
 }
 
 }  // namespace
@@ -123,7 +132,8 @@ ScanResult Sequencer::Run(const std::string& profile_name) {
             pit->second.passes.size());
   const long long missed_before = dev_.turntable->MissedSteps();
 
-  s = rec.Begin(config_, profile_name, pit->second);
+  s = rec.Begin(config_, profile_name, pit->second,
+                dev_.range_scanner ? dev_.range_scanner->Lasers() : std::vector<std::string>{});
   if (s.ok()) s = RunPasses(pit->second, rec, result);
   // Frames still being written count only once durable; a write that fails now faults the scan
   // like one that failed mid-pass (an abort stays an abort only if nothing was lost).
@@ -233,23 +243,36 @@ Status Sequencer::RangePass(const PassConfig& pass, SessionRecorder& rec) {
   Nanos switched = 0;
   ER_RETURN_IF_ERROR(SetLights(-1, switched));
   L()->info("range pass: {} stops, {} deg apart", pass.count, pass.step_deg);
+  std::map<std::string, int> empty_stops;  // per laser
   for (int i = 0; i < pass.count; ++i) {
     const double angle = pass.start_deg + i * pass.step_deg;
     Nanos settled = 0;
     ER_RETURN_IF_ERROR(MoveAndSettle(angle, settled));
     SetState(ScanState::kCapturing);
-    hal::RangeCapture cap;
-    ER_RETURN_IF_ERROR(dev_.range_scanner->Scan(cap).Prefixed("range scan"));
-    FrameTag tag = StopTag(Pass::kRange, i, angle, dev_.turntable->MeasuredAngle(),
-                           cap.capture_ns, settled, dev_.range_scanner->Name());
-    tag.light_id = -1;
-    tag.laser_on = true;
-    tag.exposure_us = cap.exposure_us;
-    tag.pixel_format = "PLY";
-    tag.width = cap.scan.cols;
-    tag.height = cap.scan.rows;
-    ER_RETURN_IF_ERROR(rec.AddFrame(tag, RangeScanPlyBytes(cap.scan)));
-    if (on_frame_) on_frame_(tag);
+    std::vector<hal::RangeCapture> caps;
+    ER_RETURN_IF_ERROR(dev_.range_scanner->Scan(caps).Prefixed("range scan"));
+    for (hal::RangeCapture& cap : caps) {
+      FrameTag tag = StopTag(Pass::kRange, i, angle, dev_.turntable->MeasuredAngle(),
+                             cap.capture_ns, settled, dev_.range_scanner->Name());
+      tag.light_id = -1;
+      tag.laser_on = true;
+      tag.laser = cap.laser;
+      tag.exposure_us = cap.exposure_us;
+      tag.pixel_format = "PLY";
+      tag.width = cap.scan.cols;
+      tag.height = cap.scan.rows;
+      ER_RETURN_IF_ERROR(rec.AddFrame(tag, RangeScanPlyBytes(cap.scan)));
+      if (on_frame_) on_frame_(tag);
+      if (cap.scan.ValidCount() > 0) continue;
+      const int empty = ++empty_stops[cap.laser];
+      L()->warn("range stop {} ({} deg): laser {} lit nothing (a range frame of 0 points)", i,
+                angle, cap.laser);
+      // Most stops empty: the laser is not where the rig thinks it is.
+      if (2 * empty > pass.count)
+        return {Code::kFault, "range pass: laser " + cap.laser + " lit nothing at " +
+                                  std::to_string(empty) + " of " + std::to_string(pass.count) +
+                                  " stops; " + LaserFaultHint(cap.laser)};
+    }
   }
   return Status::Ok();
 }

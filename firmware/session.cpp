@@ -89,14 +89,22 @@ Status SessionRecorder::Flush() {
 }
 
 Status SessionRecorder::Begin(const RigConfig& config, const std::string& profile_name,
-                              const ProfileConfig& profile) {
+                              const ProfileConfig& profile,
+                              const std::vector<std::string>& range_lasers) {
+  std::vector<std::string> calibration_lasers{""};
+  for (const std::string& l : config.range_scanner.lasers) calibration_lasers.push_back(l);
   nlohmann::json passes = nlohmann::json::array();
-  for (const PassConfig& p : profile.passes)
+  for (const PassConfig& p : profile.passes) {
+    const std::vector<std::string> lasers = p.pass == "range"         ? range_lasers
+                                            : p.pass == "calibration" ? calibration_lasers
+                                                                      : std::vector<std::string>{""};
     passes.push_back({{"pass", p.pass},
                       {"count", p.count},
                       {"step_deg", p.step_deg},
                       {"start_deg", p.start_deg},
-                      {"lights", p.lights}});
+                      {"lights", p.lights},
+                      {"lasers", lasers}});
+  }
   const auto unix_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                            std::chrono::system_clock::now().time_since_epoch())
                            .count();

@@ -47,8 +47,11 @@ class SessionRecorder {
                   std::string session_id = NewSessionId(), SpoolWriterOptions writer = {});
 
   // seq 0: the session start (profile, rig name, calibration, passes; payload = the config).
+  // Each pass records "lasers", the laser of each frame a stop gives ("" = none on): a range
+  // pass's are `range_lasers` (the scanner's, one frame each), a calibration pass's are "" and
+  // then each of $.range_scanner.lasers, a colour pass's [""].
   Status Begin(const RigConfig& config, const std::string& profile_name,
-               const ProfileConfig& profile);
+               const ProfileConfig& profile, const std::vector<std::string>& range_lasers = {});
   // A frame: fills in tag.session_id, tag.seq and tag.payload_crc32c, then queues it for the
   // spool (the vector overload takes the buffer over instead of copying it).
   Status AddFrame(FrameTag tag, std::span<const std::uint8_t> payload);

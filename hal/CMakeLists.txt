@@ -10,10 +10,13 @@ file(GLOB ER_HAL_SIM_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp
 add_library(er_hal_sim ${ER_HAL_SIM_SRC})
 target_link_libraries(er_hal_sim PUBLIC er_common er_hal_drivers)
 if(ER_WITH_SIM_RENDERER)
-  # The renderer and its object loaders come together: Embree, tinyobjloader, libpng.
+  # The renderer and its object loaders come together: Embree, tinyobjloader, libpng; OpenCV's
+  # aruco draws the calibration board's pattern (never in a board build: no renderer there).
   find_package(tinyobjloader REQUIRED)
   find_package(PNG REQUIRED)
-  target_link_libraries(er_hal_sim PRIVATE er_raycast tinyobjloader::tinyobjloader PNG::PNG Threads::Threads)
+  find_package(OpenCV REQUIRED COMPONENTS core aruco)
+  target_link_libraries(er_hal_sim PRIVATE er_raycast tinyobjloader::tinyobjloader PNG::PNG Threads::Threads
+                        opencv_core opencv_aruco)
   target_compile_definitions(er_hal_sim PRIVATE ER_HAVE_EMBREE=1)
 endif()
 

@@ -1,5 +1,8 @@
 #pragma once
-// A range scanner: the simulated one, or a line laser with the colour camera (issue: firmware).
+// A range scanner: the simulated one, or line lasers with the colour camera.
+#include <string>
+#include <vector>
+
 #include "common/clock.h"
 #include "common/range_scan.h"
 #include "common/status.h"
@@ -7,17 +10,25 @@
 
 namespace er::hal {
 
+// One range frame: an organised range image, or one line laser's profile (common/range_scan.h).
 struct RangeCapture {
   RangeScan scan;             // in the scanner's frame
-  Nanos capture_ns = 0;       // start of the scan
+  std::string laser;          // the line of the laser that lit it ($.range_scanner.lasers)
+  Nanos capture_ns = 0;       // start of the scan (the laser-on frame's exposure for a profile)
   double exposure_us = 0;
 };
 
 class RangeScanner : public Device {
  public:
-  // One organised range image of whatever is on the table now. The scanner switches its own
-  // laser; it leaves it off when it returns.
-  virtual Status Scan(RangeCapture& out) = 0;
+  // The range frames of whatever is on the table now, one per laser the scanner switches, in
+  // the order of $.range_scanner.lasers. The scanner switches its own lasers and leaves them off
+  // when it returns.
+  virtual Status Scan(std::vector<RangeCapture>& out) = 0;
+  // The lasers of the frames each Scan returns, in order.
+  virtual std::vector<std::string> Lasers() const = 0;
+  // Switches one laser of $.range_scanner.lasers by its line, for frames the camera takes with
+  // it on (calibration); `switched_ns` is when it switched.
+  virtual Status SetLaser(const std::string& line, bool on, Nanos& switched_ns) = 0;
 };
 
 }  // namespace er::hal

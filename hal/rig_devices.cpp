@@ -212,11 +212,14 @@ const std::map<std::string, Maker<RangeScanner>>& ScannerBackends() {
       {"line-laser", [](Context& c, std::unique_ptr<RangeScanner>& out) {
          // The colour camera is made first; RigDevices destroys the scanner before it.
          if (!c.out.camera) return Status(Code::kInvalidArgument, "line-laser: the rig has no camera");
-         std::unique_ptr<DigitalOutput> laser;
-         ER_RETURN_IF_ERROR(OpenOutput(c, c.config.range_scanner.laser_line, laser));
+         std::vector<std::unique_ptr<DigitalOutput>> lasers;
+         for (const std::string& line : c.config.range_scanner.lasers) {
+           lasers.emplace_back();
+           ER_RETURN_IF_ERROR(OpenOutput(c, line, lasers.back()));
+         }
          const LineLaserOptions o = LineLaserOptions::FromConfig(c.config);
          ER_RETURN_IF_ERROR(o.Check());
-         out = std::make_unique<LineLaserScanner>(o, *c.out.camera, std::move(laser), c.clock);
+         out = std::make_unique<LineLaserScanner>(o, *c.out.camera, std::move(lasers), c.clock);
          return Status::Ok();
        }}};
   return table;

@@ -14,6 +14,10 @@ endfunction()
 
 er_test_area(common er_common)
 er_test_area(hal er_hal er_hal_sim)
+if(TARGET er_raycast)
+  # The simulated line-laser test holds profiles against a ray-cast truth.
+  target_link_libraries(test_hal PRIVATE er_raycast)
+endif()
 er_test_area(firmware er_firmware er_hal_sim er_asio)
 if(NOT ER_BOARD_ONLY)
   er_test_area(dataset er_dataset)

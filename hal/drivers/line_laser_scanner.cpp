@@ -20,17 +20,22 @@ LineLaserOptions LineLaserOptions::FromConfig(const RigConfig& config) {
   o.vertical_stripe = rs.stripe != "horizontal";
   o.peak_threshold = rs.peak_threshold;
   o.peak_window = rs.peak_window;
-  const std::vector<double>& p = config.calibration.laser_plane_cam;
-  if (p.size() == 4) {
-    const Vec3 n(p[0], p[1], p[2]);
-    const double len = n.norm();
-    if (len > 0) {
-      o.plane_normal_cam = n / len;
-      o.plane_d = p[3] / len;
+  for (const std::string& line : rs.lasers) {
+    LaserPlane plane;
+    plane.line = line;
+    const CalibrationConfig::Laser* cal = config.calibration.FindLaser(line);
+    if (cal && cal->plane_cam.size() == 4) {
+      const std::vector<double>& p = cal->plane_cam;
+      const Vec3 n(p[0], p[1], p[2]);
+      const double len = n.norm();
+      if (len > 0) {
+        plane.normal_cam = n / len;
+        plane.d = p[3] / len;
+      }
     }
+    o.lasers.push_back(plane);
   }
   o.camera = config.calibration.camera;
-  o.grid = config.calibration.scanner.Scaled(rs.cols, rs.rows);
   o.scanner_from_cam =
       config.calibration.scanner_from_table * config.calibration.cam_from_table.inverse();
   const CameraConfig& cc = config.camera;
@@ -46,12 +51,13 @@ LineLaserOptions LineLaserOptions::FromConfig(const RigConfig& config) {
 }
 
 Status LineLaserOptions::Check() const {
-  if (std::fabs(plane_normal_cam.norm() - 1.0) > 1e-6)
-    return {Code::kInvalidArgument, "line-laser: the laser plane normal must be a unit vector"};
+  if (lasers.empty()) return {Code::kInvalidArgument, "line-laser: no laser"};
+  for (const LaserPlane& l : lasers)
+    if (std::fabs(l.normal_cam.norm() - 1.0) > 1e-6)
+      return {Code::kInvalidArgument,
+              "line-laser: laser " + l.line + ": the plane normal must be a unit vector"};
   if (!(peak_threshold > 0)) return {Code::kInvalidArgument, "line-laser: peak_threshold > 0"};
   if (peak_window < 1) return {Code::kInvalidArgument, "line-laser: peak_window >= 1"};
-  if (grid.width < 1 || grid.height < 1)
-    return {Code::kInvalidArgument, "line-laser: empty output grid"};
   if (frame_timeout_ns <= 0) return {Code::kInvalidArgument, "line-laser: frame timeout > 0"};
   return Status::Ok();
 }
@@ -117,21 +123,26 @@ bool TriangulatePixel(const Intrinsics& k, const Vec3& n, double d, double u, do
 }
 
 LineLaserScanner::LineLaserScanner(const LineLaserOptions& options, Camera& camera,
-                                   std::unique_ptr<DigitalOutput> laser, Clock& clock)
-    : options_(options), camera_(camera), laser_(std::move(laser)), clock_(clock) {}
+                                   std::vector<std::unique_ptr<DigitalOutput>> lasers,
+                                   Clock& clock)
+    : options_(options), camera_(camera), lasers_(std::move(lasers)), clock_(clock) {}
 
-Status LineLaserScanner::Triangulate(const CameraFrame& on, const CameraFrame& off,
+Status LineLaserScanner::Triangulate(int laser, const CameraFrame& on, const CameraFrame& off,
                                      RangeScan& out) const {
+  if (laser < 0 || laser >= static_cast<int>(options_.lasers.size()))
+    return {Code::kInvalidArgument, "line-laser: no laser " + std::to_string(laser)};
+  const LaserPlane& plane = options_.lasers[laser];
   std::vector<float> diff;
   ER_RETURN_IF_ERROR(StripeDifference(on, off, diff));
   const Intrinsics k = options_.camera.Scaled(on.width, on.height);
-  const Intrinsics& grid = options_.grid;
-  out.Resize(grid.height, grid.width);
-  std::vector<float> depth(out.points.size(), std::numeric_limits<float>::infinity());
   const int lines = options_.vertical_stripe ? on.height : on.width;
   const int n = options_.vertical_stripe ? on.width : on.height;
   const int stride = options_.vertical_stripe ? 1 : on.width;
+  out.Resize(lines, 1);
   for (int line = 0; line < lines; ++line) {
+    out.valid[line] = 0;
+    out.reflectance[line] = 0;
+    out.points[line].setZero();
     const std::size_t first = options_.vertical_stripe
                                   ? static_cast<std::size_t>(line) * on.width
                                   : static_cast<std::size_t>(line);
@@ -143,19 +154,10 @@ Status LineLaserScanner::Triangulate(const CameraFrame& on, const CameraFrame& o
     const double u = options_.vertical_stripe ? pos + 0.5 : line + 0.5;
     const double v = options_.vertical_stripe ? line + 0.5 : pos + 0.5;
     Vec3 p_cam;
-    if (!TriangulatePixel(k, options_.plane_normal_cam, options_.plane_d, u, v, p_cam)) continue;
-    const Vec3 p = options_.scanner_from_cam * p_cam;
-    if (p.z() <= 0) continue;
-    const Eigen::Vector2d g = grid.Project(p);
-    const int col = static_cast<int>(std::floor(g.x()));
-    const int row = static_cast<int>(std::floor(g.y()));
-    if (col < 0 || row < 0 || col >= grid.width || row >= grid.height) continue;
-    const std::size_t cell = out.Index(row, col);
-    if (p.z() >= depth[cell]) continue;  // two peaks in one cell: keep the nearer
-    depth[cell] = static_cast<float>(p.z());
-    out.points[cell] = p.cast<float>();
-    out.reflectance[cell] = static_cast<float>(std::clamp(peak / 255.0, 0.0, 1.0));
-    out.valid[cell] = 1;
+    if (!TriangulatePixel(k, plane.normal_cam, plane.d, u, v, p_cam)) continue;
+    out.points[line] = (options_.scanner_from_cam * p_cam).cast<float>();
+    out.reflectance[line] = static_cast<float>(std::clamp(peak / 255.0, 0.0, 1.0));
+    out.valid[line] = 1;
   }
   return Status::Ok();
 }
@@ -185,32 +187,68 @@ Status LineLaserScanner::FreshFrame(Nanos after_ns, CameraFrame& frame) {
   }
 }
 
-Status LineLaserScanner::Pair(CameraFrame& off, CameraFrame& on, Nanos& capture_ns) {
-  ER_RETURN_IF_ERROR(laser_->Set(false).Prefixed("line-laser: laser"));
-  capture_ns = clock_.Now();
-  ER_RETURN_IF_ERROR(FreshFrame(capture_ns, off));
-  ER_RETURN_IF_ERROR(laser_->Set(true).Prefixed("line-laser: laser"));
-  const Nanos switched = clock_.Now();
-  return FreshFrame(switched, on);
+std::vector<std::string> LineLaserScanner::Lasers() const {
+  std::vector<std::string> out;
+  for (const LaserPlane& l : options_.lasers) out.push_back(l.line);
+  return out;
 }
 
-Status LineLaserScanner::Scan(RangeCapture& out) {
-  if (!laser_) return {Code::kNotFound, "line-laser: no laser line"};
+Status LineLaserScanner::SetLaser(const std::string& line, bool on, Nanos& switched_ns) {
+  for (std::size_t i = 0; i < lasers_.size(); ++i) {
+    if (options_.lasers[i].line != line) continue;
+    ER_RETURN_IF_ERROR(lasers_[i]->Set(on).Prefixed("line-laser: laser " + line));
+    switched_ns = clock_.Now();
+    return Status::Ok();
+  }
+  return {Code::kNotFound, "line-laser: no laser on line " + line};
+}
+
+Status LineLaserScanner::AllOff() {
+  Status first;
+  for (std::size_t i = 0; i < lasers_.size(); ++i) {
+    Status s = lasers_[i]->Set(false);
+    if (first.ok() && !s.ok()) first = s.Prefixed("line-laser: laser " + options_.lasers[i].line);
+  }
+  return first;
+}
+
+Status LineLaserScanner::FrameWith(int on, CameraFrame& frame, Nanos& switched_ns) {
+  for (std::size_t i = 0; i < lasers_.size(); ++i)
+    if (static_cast<int>(i) != on)
+      ER_RETURN_IF_ERROR(lasers_[i]->Set(false).Prefixed("line-laser: laser " + options_.lasers[i].line));
+  if (on >= 0)
+    ER_RETURN_IF_ERROR(lasers_[on]->Set(true).Prefixed("line-laser: laser " + options_.lasers[on].line));
+  switched_ns = clock_.Now();
+  return FreshFrame(switched_ns, frame);
+}
+
+Status LineLaserScanner::Scan(std::vector<RangeCapture>& out) {
   ER_RETURN_IF_ERROR(options_.Check());
+  if (lasers_.size() != options_.lasers.size())
+    return {Code::kInvalidArgument, "line-laser: " + std::to_string(lasers_.size()) + " laser lines for " +
+                                        std::to_string(options_.lasers.size()) + " calibrated lasers"};
   ER_RETURN_IF_ERROR(camera_.Configure(options_.camera_settings).Prefixed("line-laser: camera"));
   ER_RETURN_IF_ERROR(camera_.Start().Prefixed("line-laser: camera start"));
-  CameraFrame off, on;
-  Nanos capture_ns = 0;
-  Status s = Pair(off, on, capture_ns);
-  // The laser goes off whatever happened.
-  const Status laser_off = laser_->Set(false);
+  CameraFrame off;
+  std::vector<CameraFrame> on(lasers_.size());
+  std::vector<Nanos> on_ns(lasers_.size(), 0);
+  Nanos off_ns = 0;
+  Status s = FrameWith(-1, off, off_ns);
+  for (std::size_t i = 0; i < lasers_.size() && s.ok(); ++i)
+    s = FrameWith(static_cast<int>(i), on[i], on_ns[i]);
+  // The lasers go off whatever happened.
+  const Status lasers_off = AllOff();
   const Status stop = camera_.Stop();
   ER_RETURN_IF_ERROR(s);
-  ER_RETURN_IF_ERROR(laser_off.Prefixed("line-laser: laser off"));
+  ER_RETURN_IF_ERROR(lasers_off);
   if (!stop.ok()) Log("laser")->warn("line-laser: camera stop: {}", stop.ToString());
-  ER_RETURN_IF_ERROR(Triangulate(on, off, out.scan));
-  out.capture_ns = capture_ns;
-  out.exposure_us = on.exposure_us + off.exposure_us;
+  out.assign(lasers_.size(), RangeCapture{});
+  for (std::size_t i = 0; i < lasers_.size(); ++i) {
+    ER_RETURN_IF_ERROR(Triangulate(static_cast<int>(i), on[i], off, out[i].scan));
+    out[i].laser = options_.lasers[i].line;
+    out[i].capture_ns = on[i].exposure_start_ns;
+    out[i].exposure_us = on[i].exposure_us + off.exposure_us;
+  }
   return Status::Ok();
 }
 

@@ -1,12 +1,11 @@
 #pragma once
-// A line-laser triangulation scanner from the colour camera and a laser on a digital line. One
-// Scan() takes a laser-off and a laser-on frame at the current table stop, finds the stripe in
-// their difference (one sub-pixel peak per image row for a vertical stripe, per column for a
-// horizontal one), and intersects each peak's pixel ray with the calibrated laser plane. The
-// points go into the scanner's organised rows x cols grid (calibration.scanner: each point in
-// the cell its scanner-frame projection falls in), so the range pass spools the same frames as
-// the simulated scanner; one stop gives one profile, so a line-laser range pass wants many
-// stops (e.g. 400 at 0.9 degrees).
+// A line-laser triangulation scanner from the colour camera and one or more lasers, each on a
+// digital line. One Scan() takes one all-lasers-off frame and then one frame per laser (that
+// laser alone on) at the current table stop, finds each laser's stripe in its frame's
+// difference to the off frame (one sub-pixel peak per image row for a vertical stripe, per
+// column for a horizontal one), and intersects each peak's pixel ray with that laser's
+// calibrated plane. Each laser gives one profile per stop (the layout is in
+// common/range_scan.h), so a line-laser range pass wants many stops (e.g. 400 at 0.9 degrees).
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,19 +19,24 @@
 
 namespace er::hal {
 
+// One laser's calibrated light plane n.X + d = 0 in the camera frame.
+struct LaserPlane {
+  std::string line;                   // the line that switches it ($.range_scanner.lasers)
+  Vec3 normal_cam{1, 0, 0};           // unit
+  double d = 0.0;                     // metres
+};
+
 struct LineLaserOptions {
   bool vertical_stripe = true;        // one peak per image row (else per image column)
   double peak_threshold = 20.0;       // least on-minus-off difference (0-255) of a peak
   int peak_window = 3;                // pixels either side of the maximum in the centroid
-  Vec3 plane_normal_cam{1, 0, 0};     // laser plane n.X + d = 0 in the camera frame (unit n)
-  double plane_d = 0.0;               // metres
+  std::vector<LaserPlane> lasers;     // in the order their profiles are taken
   Intrinsics camera;                  // calibrated colour camera (scaled to the frame size)
-  Intrinsics grid;                    // the scanner's output grid (rows x cols)
-  Pose3 scanner_from_cam = Pose3::Identity();
+  Pose3 scanner_from_cam = Pose3::Identity();  // the profiles' frame
   CameraSettings camera_settings;     // exposure etc. for both frames of a pair
   Nanos frame_timeout_ns = 2 * kNsPerSec;
   int max_stale_frames = 16;          // frames exposed before the laser switched, per frame
-  // From the rig-config: range_scanner.*, calibration.laser, camera.*, calibration.
+  // From the rig-config: range_scanner.*, calibration.lasers, camera.*, calibration.
   static LineLaserOptions FromConfig(const RigConfig& config);
   Status Check() const;
 };
@@ -51,22 +55,29 @@ bool TriangulatePixel(const Intrinsics& k, const Vec3& n, double d, double u, do
 class LineLaserScanner final : public RangeScanner {
  public:
   // `camera` must outlive the scanner (the factory owns both; the scanner is destroyed first).
+  // `lasers` are the lines of options.lasers, in the same order.
   LineLaserScanner(const LineLaserOptions& options, Camera& camera,
-                   std::unique_ptr<DigitalOutput> laser, Clock& clock);
+                   std::vector<std::unique_ptr<DigitalOutput>> lasers, Clock& clock);
   std::string Name() const override { return "line-laser"; }
-  // Starts the camera, takes the pair, stops the camera; the laser is off when it returns.
-  Status Scan(RangeCapture& out) override;
-  // Builds the range image from a laser-on and a laser-off frame (public for tests).
-  Status Triangulate(const CameraFrame& on, const CameraFrame& off, RangeScan& out) const;
+  // Starts the camera, takes the off frame and one frame per laser, stops the camera; every
+  // laser is off when it returns. One capture per laser.
+  Status Scan(std::vector<RangeCapture>& out) override;
+  std::vector<std::string> Lasers() const override;
+  Status SetLaser(const std::string& line, bool on, Nanos& switched_ns) override;
+  // Laser `laser`'s profile from its laser-on frame and the laser-off frame (public for tests).
+  Status Triangulate(int laser, const CameraFrame& on, const CameraFrame& off,
+                     RangeScan& out) const;
 
  private:
   // A frame whose exposure began after `after_ns` (the laser switch).
   Status FreshFrame(Nanos after_ns, CameraFrame& frame);
-  Status Pair(CameraFrame& off, CameraFrame& on, Nanos& capture_ns);
+  // Switches laser `on` (-1: none) alone on and takes a frame exposed after the switch.
+  Status FrameWith(int on, CameraFrame& frame, Nanos& switched_ns);
+  Status AllOff();
 
   LineLaserOptions options_;
   Camera& camera_;
-  std::unique_ptr<DigitalOutput> laser_;
+  std::vector<std::unique_ptr<DigitalOutput>> lasers_;
   Clock& clock_;
 };
 

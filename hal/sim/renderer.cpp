@@ -1,6 +1,7 @@
-// Colour images: supersampled primary rays through the pinhole, Blinn-Phong shading with
-// shadow rays to every light that is on, then exposure, white balance, sRGB encoding and
-// Gaussian sensor noise on the 8-bit scale.
+// Colour images: supersampled primary rays through the lens, Blinn-Phong shading with shadow
+// rays to every light that is on, the sheets of the lasers that are on (hal/sim/laser_sheet.h),
+// on the object and on the table top, then exposure, white balance, sRGB encoding and Gaussian
+// sensor noise on the 8-bit scale.
 #ifdef ER_HAVE_EMBREE
 #include <algorithm>
 #include <atomic>
@@ -8,6 +9,7 @@
 #include <limits>
 #include <thread>
 
+#include "hal/sim/laser_sheet.h"
 #include "hal/sim/renderer.h"
 
 namespace er::hal::sim {
@@ -42,7 +44,13 @@ struct LitLight {
 // Offsets shadow-ray origins off the surface: well above float noise at the object's scale.
 constexpr float kSurfaceEps = 2e-5f;
 
-V3 Shade(const SceneView& view, const std::vector<LitLight>& lights, const V3& org, const V3& dir,
+// What the lights and lasers of one frame are, placed in the world frame.
+struct Lighting {
+  std::vector<LitLight> lights;
+  std::vector<LitLaser> lasers;
+};
+
+V3 Shade(const SceneView& view, const Lighting& lighting, const V3& org, const V3& dir,
          const er::RayHit& hit) {
   const TriMesh& mesh = view.mesh;
   const Eigen::Vector3i& tri = mesh.faces[hit.face];
@@ -57,7 +65,8 @@ V3 Shade(const SceneView& view, const std::vector<LitLight>& lights, const V3& o
   const V3 albedo = view.texture.AlbedoAt(hit.face, hit.b1, hit.b2, p);
   V3 c = albedo * static_cast<float>(view.shading.ambient);
   const V3 shadow_org = p + kSurfaceEps * ng;
-  for (const LitLight& l : lights) {
+  if (!lighting.lasers.empty()) c += LaserLight(&view.caster, lighting.lasers, p, n, ng, albedo, kSurfaceEps);
+  for (const LitLight& l : lighting.lights) {
     V3 to = l.position - p;
     const float d2 = to.squaredNorm();
     const float d = std::sqrt(d2);
@@ -69,6 +78,84 @@ V3 Shade(const SceneView& view, const std::vector<LitLight>& lights, const V3& o
     const V3 h = (to - dir).normalized();
     const float spec = std::pow(std::max(0.0f, n.dot(h)), static_cast<float>(view.shading.shininess));
     c += albedo * (e * ndl) + V3::Constant(static_cast<float>(view.shading.specular) * e * spec);
+  }
+  return c;
+}
+
+// The distance along the ray to the table top; infinity when the ray misses it.
+float TableHit(const TableTop& table, const V3& org, const V3& dir) {
+  const float inf = std::numeric_limits<float>::infinity();
+  if (table.radius_m <= 0 || dir.z() >= 0 || org.z() <= 0) return inf;
+  const float t = -org.z() / dir.z();
+  const V3 p = org + t * dir;
+  return p.head<2>().squaredNorm() <= static_cast<float>(table.radius_m * table.radius_m) ? t : inf;
+}
+
+// The matte table top at p: the lasers always, the lights and ambient only when it is lit.
+// `caster` null: the object is off the table and shadows nothing.
+V3 ShadeTable(const SceneView& view, const Lighting& lighting, const V3& p, const er::RayCaster* caster) {
+  const V3 up = V3::UnitZ();
+  const V3 albedo = V3::Constant(static_cast<float>(view.table.albedo));
+  V3 c = LaserLight(caster, lighting.lasers, p, up, up, albedo, kSurfaceEps);
+  if (!view.table.lit) return c;
+  c += albedo * static_cast<float>(view.shading.ambient);
+  for (const LitLight& l : lighting.lights) {
+    V3 to = l.position - p;
+    const float d2 = to.squaredNorm();
+    const float d = std::sqrt(d2);
+    to /= d;
+    if (to.z() <= 0 || (caster && caster->Occluded(p + kSurfaceEps * up, to, 0, d))) continue;
+    c += albedo * (l.intensity * l.ref_dist2 / d2 * to.z());
+  }
+  return c;
+}
+
+// The calibration board standing on the table (the object is off it then).
+struct PlacedBoard {
+  const BoardTexture* texture = nullptr;  // null: no board
+  Eigen::Matrix3f board_from_world_r;
+  V3 board_from_world_t;
+  V3 front;                               // the pattern's normal (world), -board z
+
+  // Distance along the ray to the board and the board-frame point hit; infinity when missed.
+  float Hit(const V3& org, const V3& dir, Eigen::Vector2d& xy) const {
+    const float inf = std::numeric_limits<float>::infinity();
+    if (!texture) return inf;
+    const V3 o = board_from_world_r * org + board_from_world_t, d = board_from_world_r * dir;
+    if (std::fabs(d.z()) < 1e-9f) return inf;
+    const float t = -o.z() / d.z();
+    if (t <= 0) return inf;
+    xy = (o + t * d).head<2>().cast<double>();
+    return texture->AlbedoAt(xy.x(), xy.y()) >= 0 ? t : inf;
+  }
+};
+
+PlacedBoard PlaceBoard(const SceneView& view, int tilt) {
+  PlacedBoard b;
+  if (!view.board || tilt < 0 || view.board->board().tilts_deg.empty()) return b;
+  const std::vector<double>& tilts = view.board->board().tilts_deg;
+  const Pose3 board_from_world = WorldFromBoard(view.board->board(), tilts[tilt % tilts.size()]).inverse();
+  b.texture = view.board;
+  b.board_from_world_r = board_from_world.linear().cast<float>();
+  b.board_from_world_t = board_from_world.translation().cast<float>();
+  b.front = -b.board_from_world_r.row(2).transpose();
+  return b;
+}
+
+// The board's matte print: lights and ambient on its front, a plain grey back.
+V3 ShadeBoard(const SceneView& view, const Lighting& lighting, const PlacedBoard& board, const V3& p,
+              const V3& dir, const Eigen::Vector2d& xy) {
+  const bool front = board.front.dot(dir) < 0;
+  const V3 n = front ? board.front : V3(-board.front);
+  const V3 albedo = V3::Constant(front ? board.texture->AlbedoAt(xy.x(), xy.y()) : 0.3f);
+  V3 c = albedo * static_cast<float>(view.shading.ambient);
+  c += LaserLight(nullptr, lighting.lasers, p, n, n, albedo, kSurfaceEps);
+  for (const LitLight& l : lighting.lights) {
+    V3 to = l.position - p;
+    const float d2 = to.squaredNorm();
+    to /= std::sqrt(d2);
+    const float ndl = n.dot(to);
+    if (ndl > 0) c += albedo * (l.intensity * l.ref_dist2 / d2 * ndl);
   }
   return c;
 }
@@ -88,11 +175,15 @@ std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderR
   const V3 org = world_from_cam.translation().cast<float>();
   const Pose3 world_from_table = req.table_from_world.inverse();
 
-  std::vector<LitLight> lights;
+  Lighting lighting;
   for (const SceneLight& l : view.lights)
     if (std::find(req.lights_on.begin(), req.lights_on.end(), l.id) != req.lights_on.end())
-      lights.push_back({(world_from_table * l.position_table).cast<float>(), static_cast<float>(l.intensity),
-                        static_cast<float>(l.position_table.squaredNorm())});
+      lighting.lights.push_back({(world_from_table * l.position_table).cast<float>(),
+                                 static_cast<float>(l.intensity),
+                                 static_cast<float>(l.position_table.squaredNorm())});
+  lighting.lasers = PlaceLasers(req.lasers_on, world_from_table);
+  const PlacedBoard board = PlaceBoard(view, req.board_tilt);
+  const bool object_on_table = board.texture == nullptr;
 
   const int ss = std::max(1, req.supersample);
   const float inv_samples = 1.0f / static_cast<float>(ss * ss);
@@ -108,8 +199,17 @@ std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderR
         for (int sx = 0; sx < ss; ++sx) {
           const double u = x + (sx + 0.5) / ss, v = y + (sy + 0.5) / ss;
           const V3 dir = (r_wc * k.Unproject(u, v).cast<float>()).normalized();
-          const er::RayHit hit = view.caster.Intersect(org, dir, 0, inf);
-          if (hit.hit) sum += Shade(view, lights, org, dir, hit);
+          const float t_table = TableHit(view.table, org, dir);
+          if (object_on_table) {
+            const er::RayHit hit = view.caster.Intersect(org, dir, 0, inf);
+            if (hit.hit && hit.t <= t_table) sum += Shade(view, lighting, org, dir, hit);
+            else if (t_table < inf) sum += ShadeTable(view, lighting, org + t_table * dir, &view.caster);
+            continue;
+          }
+          Eigen::Vector2d xy;
+          const float t_board = board.Hit(org, dir, xy);
+          if (t_board < t_table) sum += ShadeBoard(view, lighting, board, org + t_board * dir, dir, xy);
+          else if (t_table < inf) sum += ShadeTable(view, lighting, org + t_table * dir, nullptr);
         }
       const std::size_t pix = static_cast<std::size_t>(y) * k.width + x;
       const V3 linear = (sum * inv_samples).cwiseProduct(gain);

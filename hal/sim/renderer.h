@@ -12,6 +12,7 @@
 #include "common/range_scan.h"
 #include "common/raycast/ray_caster.h"
 #include "common/status.h"
+#include "hal/sim/board_texture.h"
 #include "hal/sim/scene.h"
 #include "hal/sim/scene_texture.h"
 
@@ -31,6 +32,8 @@ struct SceneView {
   const er::RayCaster& caster;
   const std::vector<SceneLight>& lights;
   ShadingParams shading;
+  TableTop table;
+  const BoardTexture* board = nullptr;  // null: the scene has no calibration board
 };
 
 std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderRequest& req);

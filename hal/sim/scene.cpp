@@ -1,6 +1,7 @@
 #include "hal/sim/scene.h"
 
 #include <chrono>
+#include <cmath>
 #include <mutex>
 
 #include "common/log.h"
@@ -27,8 +28,9 @@ const TriMesh& DefaultMesh() {
 class RayCastScene final : public Scene {
  public:
   RayCastScene(TriMesh mesh, std::unique_ptr<SurfaceTexture> texture, std::vector<SceneLight> lights,
-               ShadingParams shading)
-      : mesh_(std::move(mesh)), texture_(std::move(texture)), lights_(std::move(lights)), shading_(shading) {
+               ShadingParams shading, TableTop table, std::unique_ptr<BoardTexture> board)
+      : mesh_(std::move(mesh)), texture_(std::move(texture)), lights_(std::move(lights)), shading_(shading),
+        table_(table), board_(std::move(board)) {
     face_normals_.reserve(mesh_.faces.size());
     for (const auto& f : mesh_.faces) {
       const Eigen::Vector3f n =
@@ -50,18 +52,38 @@ class RayCastScene final : public Scene {
   }
 
  private:
-  SceneView View() const { return {mesh_, face_normals_, *texture_, *caster_, lights_, shading_}; }
+  SceneView View() const {
+    return {mesh_, face_normals_, *texture_, *caster_, lights_, shading_, table_, board_.get()};
+  }
 
   TriMesh mesh_;
   std::vector<Eigen::Vector3f> face_normals_;
   std::unique_ptr<SurfaceTexture> texture_;
   std::vector<SceneLight> lights_;
   ShadingParams shading_;
+  TableTop table_;
+  std::unique_ptr<BoardTexture> board_;
   std::unique_ptr<er::RayCaster> caster_;
 };
 
 }  // namespace
 #endif  // ER_HAVE_EMBREE
+
+bool SceneLaserOf(const RigConfig& config, const std::string& line, SceneLaser& out) {
+  for (const SimConfig::Laser& l : config.sim.lasers) {
+    if (l.line != line) continue;
+    const std::vector<double>& p = l.plane_table;
+    const Vec3 n(p[0], p[1], p[2]);
+    out.origin_table = Vec3(l.origin_table[0], l.origin_table[1], l.origin_table[2]);
+    out.normal_table = n.normalized();
+    out.d = p[3] / n.norm();
+    out.power = l.power;
+    out.sigma_m = l.width_mm * 1e-3 / (2.0 * std::sqrt(2.0 * std::log(2.0)));  // from the FWHM
+    out.colour = Vec3(l.colour[0], l.colour[1], l.colour[2]);
+    return true;
+  }
+  return false;
+}
 
 Status MakeScene(const RigConfig& config, std::shared_ptr<const Scene>& out) {
 #ifndef ER_HAVE_EMBREE
@@ -85,8 +107,17 @@ Status MakeScene(const RigConfig& config, std::shared_ptr<const Scene>& out) {
   std::vector<SceneLight> lights;
   for (const auto& l : sim.lights)
     lights.push_back({l.id, Vec3(l.position_table[0], l.position_table[1], l.position_table[2]), l.intensity});
+  const TableTop table{sim.table.radius_m, sim.table.albedo, sim.table.lit};
+  std::unique_ptr<BoardTexture> board;
+  if (sim.board) {
+    SimBoard b;
+    ER_RETURN_IF_ERROR(LoadSimBoard(*sim.board, b));
+    // About 0.2 mm texels for 20 mm squares: finer than a pixel at any working distance.
+    ER_RETURN_IF_ERROR(BoardTexture::Create(b, 100, board));
+  }
   auto scene = std::make_shared<RayCastScene>(std::move(mesh), std::move(texture), std::move(lights),
-                                              ShadingParams{sim.ambient, sim.specular, sim.shininess});
+                                              ShadingParams{sim.ambient, sim.specular, sim.shininess}, table,
+                                              std::move(board));
   ER_RETURN_IF_ERROR(scene->Build());
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   Log("sim")->debug("scene '{}': {} vertices, {} triangles, {} lights, built in {:.0f} ms", sim.object,

@@ -95,6 +95,15 @@ Status SimCamera::Capture(CameraFrame& out, Nanos timeout) {
   req.intrinsics = RenderIntrinsics(config, settings_.width, settings_.height);
   for (const LightConfig& l : config.lights)
     if (world_.LightOn(l.id)) req.lights_on.push_back(l.id);
+  std::vector<std::string> lasers_on;
+  for (const SimConfig::Laser& l : config.sim.lasers) {
+    SceneLaser laser;
+    if (world_.LaserOn(l.line) && SceneLaserOf(config, l.line, laser)) {
+      req.lasers_on.push_back(laser);
+      lasers_on.push_back(l.line);
+    }
+  }
+  req.board_tilt = world_.board_tilt.load();
   req.noise_sigma = config.sim.camera_noise_sigma;
   req.noise_seed = config.sim.seed * 1000003u + static_cast<std::uint64_t>(sequence_);
   req.supersample = config.sim.supersample;
@@ -117,7 +126,9 @@ Status SimCamera::Capture(CameraFrame& out, Nanos timeout) {
                     {"table_angle_deg", angle},
                     {"cam_from_world", PoseToJson(req.cam_from_world)},
                     {"intrinsics", IntrinsicsToJson(req.intrinsics)},
-                    {"lights_on", req.lights_on}});
+                    {"lights_on", req.lights_on},
+                    {"lasers_on", lasers_on},
+                    {"board_tilt", req.board_tilt}});
   // The frame is delivered at the end of its exposure; the next one starts a period later.
   next_frame_ns_ = t + kFramePeriodNs;
   clock.SleepUntil(t + static_cast<Nanos>(settings_.exposure_us * 1e3));

@@ -14,13 +14,30 @@ Intrinsics ScanGrid(const RigConfig& config) {
 }  // namespace
 
 SimRangeScanner::SimRangeScanner(SimWorld& world) : world_(world) {
+  const std::vector<std::string>& lasers = world_.config.range_scanner.lasers;
+  if (!lasers.empty()) laser_line_ = lasers.front();
   // A missing laser line leaves laser_ null; Scan reports it.
-  (void)world_.OpenOutput(world_.config.range_scanner.laser_line, laser_);
+  (void)world_.OpenOutput(laser_line_, laser_);
+  for (std::size_t i = 1; i < lasers.size(); ++i)
+    (void)world_.OpenOutput(lasers[i], others_[lasers[i]]);
 }
 
-Status SimRangeScanner::Scan(RangeCapture& out) {
+Status SimRangeScanner::SetLaser(const std::string& line, bool on, Nanos& switched_ns) {
+  DigitalOutput* out = line == laser_line_ ? laser_.get() : nullptr;
+  auto it = others_.find(line);
+  if (it != others_.end()) out = it->second.get();
+  if (!out) return {Code::kNotFound, "sim-scanner: no laser on sim line " + line};
+  ER_RETURN_IF_ERROR(out->Set(on));
+  switched_ns = world_.clock.Now();
+  return Status::Ok();
+}
+
+Status SimRangeScanner::Scan(std::vector<RangeCapture>& captures) {
   if (!laser_)
-    return {Code::kNotFound, "sim-scanner: laser line '" + world_.config.range_scanner.laser_line + "' is not a sim line"};
+    return {Code::kNotFound, "sim-scanner: laser line '" + laser_line_ + "' is not a sim line"};
+  captures.assign(1, RangeCapture{});
+  RangeCapture& out = captures.front();
+  out.laser = laser_line_;
   if (!world_.scene)
     return world_.scene_status.ok() ? Status(Code::kFault, "sim-scanner: no scene")
                                     : world_.scene_status.Prefixed("sim-scanner");

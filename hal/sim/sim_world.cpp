@@ -39,8 +39,25 @@ SimWorld::SimWorld(const RigConfig& cfg, Clock& clk)
       (void)DriveLine(config.button.line, false, down + static_cast<Nanos>(b.hold_s * 1e9));
     }
   }
+  StartPerson();
   scene_status = MakeScene(config, scene);
   if (scene_status.ok() && !scene) scene_status = {Code::kFault, "sim: MakeScene made no scene"};
+}
+
+void SimWorld::StartPerson() {
+  const LineConfig* led = SimLine(config, config.button.led_line);
+  if (!config.sim.board || !led || !SimLine(config, config.button.line)) return;
+  const bool active_low = led->active_low;
+  const Nanos press_after = static_cast<Nanos>(config.sim.board->press_after_s * 1e9);
+  chip.Listen(led->offset, [this, active_low, press_after](bool level, Nanos t) {
+    const bool on = level != active_low;
+    const bool rising = on && !led_on_;
+    led_on_ = on;
+    if (!rising) return;
+    board_tilt = board_tilt + 1;
+    (void)DriveLine(config.button.line, true, t + press_after);
+    (void)DriveLine(config.button.line, false, t + press_after + 200 * kNsPerMs);
+  });
 }
 
 Status SimWorld::Create(const RigConfig& config, Clock& clock, std::shared_ptr<SimWorld>& out) {
@@ -64,7 +81,15 @@ bool SimWorld::LightOn(int light_id) const {
   return false;
 }
 
-bool SimWorld::LaserOn() const { return LineAsserted(config.range_scanner.laser_line); }
+bool SimWorld::LaserOn(const std::string& line) const { return LineAsserted(line); }
+
+bool SimWorld::AnyLaserOn() const {
+  for (const std::string& line : config.range_scanner.lasers)
+    if (LineAsserted(line)) return true;
+  for (const SimConfig::Laser& l : config.sim.lasers)
+    if (LineAsserted(l.line)) return true;
+  return false;
+}
 
 Status SimWorld::OpenOutput(const std::string& key, std::unique_ptr<DigitalOutput>& out) {
   const LineConfig* line = SimLine(config, key);

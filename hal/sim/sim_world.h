@@ -2,6 +2,7 @@
 // Everything the simulated devices share: one clock, one GPIO chip, the table mechanics and the
 // virtual scene. The factory makes one per rig when any device's backend is "sim"; tests may make
 // one directly to drive the button or inject faults, and hand it to OpenRigDevices.
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -28,10 +29,18 @@ struct SimWorld {
   SimTable table;
   std::shared_ptr<const Scene> scene;   // built once: generated object or the configured OBJ
   Status scene_status;
+  // The calibration board's tilt index while it stands on the table (the object is off it
+  // then); -1 before the person first props it. The simulated person (sim.board) props it at
+  // the next tilt each time the button's LED comes on, and presses the button
+  // sim.board.press_after_s later.
+  std::atomic<int> board_tilt{-1};
 
-  // True when the light with this id (or the laser) is switched on, read off the chip.
+  // True when the light with this id (or the laser on line `line`) is switched on, read off the
+  // chip.
   bool LightOn(int light_id) const;
-  bool LaserOn() const;
+  bool LaserOn(const std::string& line) const;
+  // True when any laser of $.range_scanner.lasers or $.sim.lasers is on.
+  bool AnyLaserOn() const;
 
   // Opens the config line `key` (a "sim" line of $.lines) on the chip with its active_low.
   Status OpenOutput(const std::string& key, std::unique_ptr<DigitalOutput>& out);
@@ -40,6 +49,10 @@ struct SimWorld {
   Status DriveLine(const std::string& key, bool asserted, Nanos t);
   // Logical value of the config line `key` (output or input); false when it is not a sim line.
   bool LineAsserted(const std::string& key) const;
+
+ private:
+  void StartPerson();
+  bool led_on_ = false;  // the button LED's last logical level, as the person saw it
 };
 
 }  // namespace er::hal::sim

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "common/dataset_json.h"
 
@@ -14,16 +15,19 @@ double WrapDeg(double d) {
   return w - 180.0;
 }
 
+// Frames of one pass under one light with one laser on ("" none) at one board tilt (-1 none).
 struct Key {
   std::string pass;
   int light = -1;
+  std::string laser;
+  int tilt = -1;
   bool operator<(const Key& o) const {
-    return pass != o.pass ? pass < o.pass : light < o.light;
+    return std::tie(pass, light, laser, tilt) < std::tie(o.pass, o.light, o.laser, o.tilt);
   }
 };
 
 Key KeyOf(const FrameTag& t) {
-  return {PassName(t.pass), t.pass == Pass::kRange ? -1 : t.light_id};
+  return {PassName(t.pass), t.pass == Pass::kRange ? -1 : t.light_id, t.laser, t.board_tilt};
 }
 
 // Expected frames per (pass, light) from the session start's "passes".
@@ -40,7 +44,19 @@ std::map<Key, int> ExpectedGroups(const nlohmann::json& capture) {
       for (const auto& l : p["lights"])
         if (l.is_number_integer()) lights.push_back(l.get<int>());
     if (lights.empty()) lights.push_back(-1);
-    for (int l : lights) out[{pass, l}] += count;
+    // One frame per stop for each laser a stop records (absent: one, no laser).
+    std::vector<std::string> lasers;
+    if (p.contains("lasers") && p["lasers"].is_array())
+      for (const auto& l : p["lasers"])
+        if (l.is_string()) lasers.push_back(l.get<std::string>());
+    if (lasers.empty() && pass != "range") lasers.push_back("");
+    int tilts = 1;
+    if (p.contains("board_tilts") && p["board_tilts"].is_number_integer())
+      tilts = std::max(1, p["board_tilts"].get<int>());
+    for (int l : lights)
+      for (const std::string& laser : lasers)
+        for (int tilt = 0; tilt < tilts; ++tilt)
+          out[{pass, l, laser, p.contains("board_tilts") ? tilt : -1}] += count;
   }
   return out;
 }
@@ -53,14 +69,14 @@ std::string JoinInts(const std::vector<int>& v, std::size_t max_items = 20) {
   return s;
 }
 
-std::string GroupName(const PassCoverage& c) {
-  return c.pass + (c.light_id >= 0 ? " light " + std::to_string(c.light_id) : "");
-}
+std::string GroupName(const PassCoverage& c) { return c.Name(); }
 
 PassCoverage Cover(const Key& key, std::vector<const FrameTag*> frames, int expected) {
   PassCoverage c;
   c.pass = key.pass;
   c.light_id = key.light;
+  c.laser = key.laser;
+  c.board_tilt = key.tilt;
   c.frames = static_cast<int>(frames.size());
   c.expected = expected;
   std::sort(frames.begin(), frames.end(), [](const FrameTag* a, const FrameTag* b) {
@@ -105,6 +121,12 @@ PassCoverage Cover(const Key& key, std::vector<const FrameTag*> frames, int expe
 }
 
 }  // namespace
+
+std::string PassCoverage::Name() const {
+  return pass + (light_id >= 0 ? " light " + std::to_string(light_id) : "") +
+         (laser.empty() ? "" : " laser " + laser) +
+         (board_tilt >= 0 ? " tilt " + std::to_string(board_tilt) : "");
+}
 
 InfoReport BuildInfo(const Dataset& d) {
   InfoReport r;

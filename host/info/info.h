@@ -11,10 +11,13 @@
 
 namespace er {
 
-// The frames of one pass under one light (range passes: light -1).
+// The frames of one pass under one light (range passes: light -1), with one laser on ("" none)
+// at one board tilt (-1 none).
 struct PassCoverage {
   std::string pass;                 // "range" | "colour" | "calibration"
   int light_id = -1;
+  std::string laser;
+  int board_tilt = -1;
   int frames = 0;
   int expected = -1;                // from the session start's passes; -1 when unknown
   double min_deg = 0;               // commanded angles
@@ -25,6 +28,8 @@ struct PassCoverage {
   int worst_step = -1;              // step index of that maximum
   std::vector<int> missing_steps;   // step indices 0..expected-1 (or ..max) not stored
   std::vector<int> duplicate_steps; // step indices stored more than once
+  // "range laser laser_left", "colour light 0", "calibration light 0 laser laser_right tilt 1"
+  std::string Name() const;
 };
 
 struct InfoReport {

@@ -46,8 +46,7 @@ std::string FormatInfo(const InfoReport& r) {
   }
   o << "\n";
   for (const PassCoverage& c : r.passes) {
-    std::string name = c.pass + (c.light_id >= 0 ? " light " + std::to_string(c.light_id) : "");
-    o << "  " << name << ": " << c.frames << " frame" << (c.frames == 1 ? "" : "s");
+    o << "  " << c.Name() << ": " << c.frames << " frame" << (c.frames == 1 ? "" : "s");
     if (c.expected >= 0) o << " of " << c.expected;
     if (c.frames > 0) {
       o << ", commanded " << Fmt("%.3f", c.min_deg) << " .. " << Fmt("%.3f", c.max_deg)
@@ -66,9 +65,7 @@ std::string FormatInfo(const InfoReport& r) {
   }
   for (const PassCoverage& c : r.passes) {
     if (c.missing_steps.empty()) continue;
-    o << (any_gap ? "; " : "") << c.pass
-      << (c.light_id >= 0 ? " light " + std::to_string(c.light_id) : "") << " "
-      << c.missing_steps.size() << " step(s)";
+    o << (any_gap ? "; " : "") << c.Name() << " " << c.missing_steps.size() << " step(s)";
     any_gap = true;
   }
   o << (any_gap ? "" : "none") << "\n";
@@ -86,6 +83,8 @@ nlohmann::json InfoToJson(const InfoReport& r) {
   for (const PassCoverage& c : r.passes) {
     passes.push_back({{"pass", c.pass},
                       {"light_id", c.light_id},
+                      {"laser", c.laser},
+                      {"board_tilt", c.board_tilt},
                       {"frames", c.frames},
                       {"expected", c.expected},
                       {"min_deg", c.min_deg},

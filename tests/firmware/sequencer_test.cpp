@@ -68,7 +68,7 @@ void ExpectSafe(SimRig& rig) {
     EXPECT_FALSE(rig.world->LightOn(l.id)) << "light " << l.id << " still on";
     EXPECT_FALSE(rig.devices.lights.at(l.id)->IsOn());
   }
-  EXPECT_FALSE(rig.world->LaserOn());
+  EXPECT_FALSE(rig.world->AnyLaserOn());
 }
 
 TEST(Sequencer, SmallScanSpoolsStartFramesAttachmentsEndWithTrueAngles) {
@@ -120,6 +120,7 @@ TEST(Sequencer, SmallScanSpoolsStartFramesAttachmentsEndWithTrueAngles) {
     EXPECT_DOUBLE_EQ(t.commanded_angle_deg, 120.0 * i);
     EXPECT_LT(AngleDiff(t.measured_angle_deg, t.commanded_angle_deg), 0.05);
     EXPECT_TRUE(t.laser_on);
+    EXPECT_EQ(t.laser, "laser_left") << "the sim scanner scans with the first laser";
     EXPECT_EQ(t.light_id, -1);
     EXPECT_EQ(t.pixel_format, "PLY");
     EXPECT_EQ(t.width, 40);

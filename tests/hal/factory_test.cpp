@@ -104,7 +104,7 @@ TEST(RigDevices, UnavailableDevicesAreNamed) {
 
 TEST(RigDevices, SimLinesMustNotShareAnOffset) {
   RigConfig config = SimConfig();
-  config.lines["led"].offset = config.lines["laser"].offset;
+  config.lines["led"].offset = config.lines["laser_left"].offset;
   VirtualClock clock;
   RigDevices d;
   Status s = OpenRigDevices(config, clock, d);

@@ -1,6 +1,6 @@
-// The line-laser scanner. The simulated scene renders no laser stripe, so these tests synthesise
-// the stripe images of known objects (a tilted plane, a cylinder) seen by a pinhole camera and
-// lit by a known laser plane, and check the triangulated points against the true surfaces.
+// The line-laser scanner on synthesised stripe images of known objects (a tilted plane, a
+// cylinder) seen by a pinhole camera and lit by a known laser plane: the triangulated points
+// against the true surfaces. tests/hal/line_laser_sim_test.cpp runs it on the simulated rig.
 #include "hal/drivers/line_laser_scanner.h"
 
 #include <cmath>
@@ -57,7 +57,7 @@ Object Cylinder() {
 }
 
 // The laser plane (n, d) through an emitter at `at`, aimed at `target`, containing `along`.
-void LaserPlane(const Vec3& at, const Vec3& target, const Vec3& along, Vec3& n, double& d) {
+void PlaneThrough(const Vec3& at, const Vec3& target, const Vec3& along, Vec3& n, double& d) {
   n = (target - at).cross(along).normalized();
   d = -n.dot(at);
 }
@@ -185,18 +185,28 @@ Result ScanObject(const Object& object, const Vec3& emitter, const Vec3& along, 
   VirtualClock clock;
   const Intrinsics k = TestCamera();
   LineLaserOptions o;
-  LaserPlane(emitter, Vec3(0, 0, 0.5), along, o.plane_normal_cam, o.plane_d);
+  LaserPlane plane;
+  plane.line = "fake";
+  PlaneThrough(emitter, Vec3(0, 0, 0.5), along, plane.normal_cam, plane.d);
+  o.lasers = {plane};
   o.vertical_stripe = vertical;
   o.camera = k;
-  o.grid = k;  // the scanner's grid is the camera's own pixel grid here
   auto laser = std::make_unique<FakeLaser>(clock);
   FakeLaser& laser_ref = *laser;
-  StripeCamera camera(k, object, o.plane_normal_cam, o.plane_d, laser_ref, clock, !vertical);
-  LineLaserScanner scanner(o, camera, std::move(laser), clock);
-  RangeCapture cap;
+  StripeCamera camera(k, object, plane.normal_cam, plane.d, laser_ref, clock, !vertical);
+  std::vector<std::unique_ptr<DigitalOutput>> lasers;
+  lasers.push_back(std::move(laser));
+  LineLaserScanner scanner(o, camera, std::move(lasers), clock);
+  std::vector<RangeCapture> caps;
   Result res;
-  Status s = scanner.Scan(cap);
+  Status s = scanner.Scan(caps);
   EXPECT_TRUE(s.ok()) << s.ToString();
+  if (caps.size() != 1) {
+    ADD_FAILURE() << caps.size() << " captures for one laser";
+    return res;
+  }
+  const RangeCapture& cap = caps.front();
+  EXPECT_EQ(cap.laser, "fake");
   res.scan = cap.scan;
   res.laser_left_on = laser_ref.on();
   double sum2 = 0, bright = 0, dark = 0;
@@ -254,7 +264,8 @@ TEST(LineLaser, TriangulatesACylinderAndLeavesTheRestInvalid) {
   EXPECT_GE(r.scan.ValidCount(), 228u);
   EXPECT_LT(r.rms_m, 0.0003);
   EXPECT_LT(r.max_m, 0.0012);
-  EXPECT_LT(r.scan.ValidCount(), r.scan.points.size() / 100) << "only the stripe's cells";
+  EXPECT_EQ(r.scan.rows, 240) << "a profile: one entry per image row";
+  EXPECT_EQ(r.scan.cols, 1);
 }
 
 TEST(LineLaser, NoStripeNoPoints) {
@@ -272,14 +283,18 @@ nlohmann::json SimConfigJson() {
   return j;
 }
 
-TEST(LineLaser, SelectedByTheRigConfigAndNeedsTheLaserPlane) {
+TEST(LineLaser, SelectedByTheRigConfigAndNeedsEachLasersPlane) {
   nlohmann::json j = SimConfigJson();
+  nlohmann::json planes = j["calibration"]["lasers"];
+  j["calibration"]["lasers"].erase(1);
   RigConfig config;
   Status s = ParseRigConfig(j, config, "rig");
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("$.calibration.laser.plane_cam"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("$.calibration.lasers: needs the plane_cam of laser \"laser_right\""),
+            std::string::npos)
+      << s.message();
 
-  j["calibration"]["laser"] = {{"plane_cam", {0.97, 0.0, 0.24, -0.1}}};
+  j["calibration"]["lasers"] = planes;
   s = ParseRigConfig(j, config, "rig");
   ASSERT_TRUE(s.ok()) << s.ToString();
   VirtualClock clock;
@@ -290,14 +305,17 @@ TEST(LineLaser, SelectedByTheRigConfigAndNeedsTheLaserPlane) {
   ASSERT_TRUE(s.ok()) << s.ToString();
   ASSERT_NE(devices.range_scanner, nullptr);
   EXPECT_EQ(devices.range_scanner->Name(), "line-laser");
-  // The simulated scene draws no stripe: the scan runs (camera, laser pair) and finds nothing.
-  RangeCapture cap;
-  s = devices.range_scanner->Scan(cap);
+  std::vector<RangeCapture> caps;
+  s = devices.range_scanner->Scan(caps);
   ASSERT_TRUE(s.ok()) << s.ToString();
-  EXPECT_EQ(cap.scan.rows, config.range_scanner.rows);
-  EXPECT_EQ(cap.scan.cols, config.range_scanner.cols);
-  EXPECT_EQ(cap.scan.ValidCount(), 0u);
-  EXPECT_FALSE(world->LaserOn());
+  ASSERT_EQ(caps.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(caps[i].laser, config.range_scanner.lasers[i]);
+    EXPECT_EQ(caps[i].scan.rows, config.camera.height);
+    EXPECT_EQ(caps[i].scan.cols, 1);
+    EXPECT_GT(caps[i].scan.ValidCount(), 0u) << caps[i].laser;
+  }
+  EXPECT_FALSE(world->AnyLaserOn());
 }
 
 }  // namespace

@@ -252,16 +252,19 @@ TEST_F(SimCameraTest, InjectedTimeoutsSleepTheTimeoutThenRecover) {
 
 TEST_F(SimRangeScannerTest, SwitchesItsLaserScansAndRecordsTheTruth) {
   Rig rig(SmallConfig());
-  const int laser_offset = rig.config.lines.at(rig.config.range_scanner.laser_line).offset;
+  const int laser_offset = rig.config.lines.at(rig.config.range_scanner.lasers.front()).offset;
   std::vector<std::pair<bool, Nanos>> laser;
   rig.world.chip.Listen(laser_offset, [&](bool v, Nanos t) { laser.emplace_back(v, t); });
   SimRangeScanner scanner(rig.world);
   const Nanos t0 = rig.clock.Now();
-  RangeCapture cap;
-  ASSERT_TRUE(scanner.Scan(cap).ok());
+  std::vector<RangeCapture> caps;
+  ASSERT_TRUE(scanner.Scan(caps).ok());
+  ASSERT_EQ(caps.size(), 1u);
+  const RangeCapture& cap = caps.front();
+  EXPECT_EQ(cap.laser, rig.config.range_scanner.lasers.front());
   EXPECT_EQ(cap.capture_ns, t0);
   EXPECT_GE(rig.clock.Now(), t0 + Ms(100));  // a sweep takes time
-  EXPECT_FALSE(rig.world.LaserOn());
+  EXPECT_FALSE(rig.world.AnyLaserOn());
   ASSERT_GE(laser.size(), 2u);
   EXPECT_NE(laser.front().first, laser.back().first);  // on, then off again
   EXPECT_EQ(laser.front().second, t0);

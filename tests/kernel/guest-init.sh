@@ -12,7 +12,7 @@ for m in $(cat /lib/modules/order); do
 done
 mount -t configfs configfs /sys/kernel/config
 mount -t tracefs tracefs /sys/kernel/tracing 2>/dev/null || true
-# One gpio-sim bank of 16 lines (the rig's step, dir, enable, index, laser, lights, button, LED).
+# One gpio-sim bank of 16 lines (the rig's step, dir, enable, index, two lasers, lights, button, LED).
 g=/sys/kernel/config/gpio-sim/rig
 mkdir -p $g/bank0 && echo 16 > $g/bank0/num_lines && echo rig-bank0 > $g/bank0/label && echo 1 > $g/live ||
   echo "ER-GUEST: gpio-sim setup failed"

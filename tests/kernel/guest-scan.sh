@@ -17,7 +17,8 @@ mkdir -p "$share/cfg" "$share/spool"
 /usr/bin/python3 - "$src/rig-config/sim.json" "$share/cfg" <<'EOF'
 import json, sys
 base = json.load(open(sys.argv[1]))
-lines = {"step": 0, "dir": 1, "enable": 2, "laser": 4, "light0": 5, "light1": 6, "led": 8}
+lines = {"step": 0, "dir": 1, "enable": 2, "laser_left": 4, "light0": 5, "light1": 6, "led": 8,
+         "laser_right": 9}
 def rig(name, table):
     c = json.loads(json.dumps(base))
     c["name"] = name
