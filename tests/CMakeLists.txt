@@ -15,8 +15,10 @@ endfunction()
 er_test_area(common er_common)
 er_test_area(hal er_hal er_hal_sim)
 if(TARGET er_raycast)
-  # The simulated line-laser test holds profiles against a ray-cast truth.
-  target_link_libraries(test_hal PRIVATE er_raycast)
+  # The simulated line-laser test holds profiles against a ray-cast truth; the board test
+  # detects the rendered board with OpenCV and projects its corners with cv::projectPoints.
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d aruco)
+  target_link_libraries(test_hal PRIVATE er_raycast opencv_core opencv_imgproc opencv_calib3d opencv_aruco)
 endif()
 er_test_area(firmware er_firmware er_hal_sim er_asio)
 if(NOT ER_BOARD_ONLY)
