@@ -157,6 +157,7 @@ int Run(const Args& args, const sigset_t& signals) {
 
   std::atomic<bool> abort{false};
   std::atomic<bool> scanning{false};
+  std::atomic<bool> person_wait{false};  // the sequencer reads the button itself meanwhile
   std::optional<er::ScanResult> last;
   std::thread worker;
   auto start_scan = [&](const std::string& profile) {
@@ -166,6 +167,7 @@ int Run(const Args& args, const sigset_t& signals) {
     worker = std::thread([&, profile] {
       er::Sequencer seq(config, devices, device_clock, *spool, [&] { uplink.Notify(); }, abort);
       seq.SetStateObserver([&, profile](er::ScanState st) {
+        person_wait = st == er::ScanState::kWaiting;
         if (led) led->SetMode(er::LedModeFor(st));
         if (er::LedModeFor(st) != er::LedMode::kScanning || st == er::ScanState::kHoming)
           notifier.Status(std::string(er::ScanStateName(st)) + " (profile '" + profile + "')");
@@ -208,6 +210,10 @@ int Run(const Args& args, const sigset_t& signals) {
     if (!devices.button) {
       std::unique_lock<std::mutex> lock(signal_watcher.mu);
       signal_watcher.cv.wait_for(lock, std::chrono::milliseconds(200));
+      continue;
+    }
+    if (scanning && person_wait) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
       continue;
     }
     // On a virtual clock a wait would advance the devices' time under a running scan, so the

@@ -48,6 +48,7 @@ const char* ScanStateName(ScanState s) {
     case ScanState::kMoving: return "moving";
     case ScanState::kSettling: return "settling";
     case ScanState::kCapturing: return "capturing";
+    case ScanState::kWaiting: return "waiting";
     case ScanState::kDone: return "done";
     case ScanState::kAborted: return "aborted";
     case ScanState::kFault: return "fault";
@@ -208,7 +209,14 @@ Status Sequencer::RunPasses(const ProfileConfig& profile, SessionRecorder& rec,
     // One run of the stops per light, in the configured order (lighting is linear: the host
     // sums them for any combination).
     const std::vector<int> lights = pass.lights.empty() ? std::vector<int>{-1} : pass.lights;
-    for (int light : lights) ER_RETURN_IF_ERROR(CameraPass(pass, kind, light, rec, result));
+    if (pass.board_tilts == 0) {
+      for (int light : lights) ER_RETURN_IF_ERROR(CameraPass(pass, kind, light, -1, rec, result));
+      continue;
+    }
+    for (int tilt = 0; tilt < pass.board_tilts; ++tilt) {
+      ER_RETURN_IF_ERROR(WaitForPerson(tilt));
+      for (int light : lights) ER_RETURN_IF_ERROR(CameraPass(pass, kind, light, tilt, rec, result));
+    }
   }
   return Status::Ok();
 }
@@ -312,7 +320,67 @@ Status Sequencer::CaptureFresh(Nanos settled_ns, Nanos switched_ns, hal::CameraF
   }
 }
 
-Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id,
+Status Sequencer::WaitForPerson(int tilt) {
+  if (!dev_.button)
+    return {Code::kInvalidArgument, "board tilt " + std::to_string(tilt) + ": the rig has no button to wait on"};
+  SetState(ScanState::kWaiting);
+  L()->info("calibration: prop the board at tilt {} and press the button", tilt);
+  if (dev_.button_led) ER_RETURN_IF_ERROR(dev_.button_led->Set(true).Prefixed("button LED"));
+  const Nanos deadline = clock_.Now() + static_cast<Nanos>(options_.person_timeout_s * 1e9);
+  Status s;
+  for (;;) {
+    if (Aborted()) {
+      s = AbortedStatus();
+      break;
+    }
+    if (clock_.Now() > deadline) {
+      s = {Code::kFault, "board tilt " + std::to_string(tilt) + ": no button press in " +
+                             std::to_string(options_.person_timeout_s) + " s"};
+      break;
+    }
+    hal::Press press;
+    const Status w = dev_.button->WaitPress(Ms(200), press);
+    if (w.code() == Code::kTimeout) continue;
+    s = w.Prefixed("button");
+    if (s.ok() && press == hal::Press::kLong) s = AbortedStatus();
+    break;
+  }
+  if (dev_.button_led) {
+    const Status off = dev_.button_led->Set(false);
+    if (s.ok()) s = off.Prefixed("button LED");
+  }
+  return s;
+}
+
+Status Sequencer::StopFrame(Pass kind, int step, double angle, Nanos settled_ns,
+                            Nanos switched_ns, FrameTag base, SessionRecorder& rec,
+                            ScanResult& result) {
+  hal::CameraFrame frame;
+  ER_RETURN_IF_ERROR(CaptureFresh(settled_ns, switched_ns, frame, result));
+  const std::size_t expected =
+      static_cast<std::size_t>(frame.width) * static_cast<std::size_t>(frame.height) * 3;
+  if (frame.pixel_format == "RGB24" && frame.data.size() != expected)
+    return {Code::kFault, "camera: " + std::to_string(frame.data.size()) + " bytes for a " +
+                              std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                              " RGB24 frame"};
+  FrameTag tag = StopTag(kind, step, angle, dev_.turntable->MeasuredAngle(),
+                         frame.exposure_start_ns, settled_ns, dev_.camera->Name());
+  tag.light_id = base.light_id;
+  tag.laser_on = !base.laser.empty();
+  tag.laser = base.laser;
+  tag.board_tilt = base.board_tilt;
+  tag.exposure_us = frame.exposure_us;
+  tag.gain = frame.gain;
+  tag.white_balance = frame.white_balance;
+  tag.pixel_format = frame.pixel_format;
+  tag.width = frame.width;
+  tag.height = frame.height;
+  ER_RETURN_IF_ERROR(rec.AddFrame(tag, std::move(frame.data)));  // the writer owns the buffer
+  if (on_frame_) on_frame_(tag);
+  return Status::Ok();
+}
+
+Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id, int board_tilt,
                              SessionRecorder& rec, ScanResult& result) {
   Nanos switched = 0;
   ER_RETURN_IF_ERROR(SetLights(light_id, switched));
@@ -327,8 +395,13 @@ Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id,
     settings.white_balance[i] = cc.white_balance[i];
   ER_RETURN_IF_ERROR(dev_.camera->Configure(settings).Prefixed("camera configure"));
   ER_RETURN_IF_ERROR(dev_.camera->Start().Prefixed("camera start"));
-  L()->info("{} pass, light {}: {} stops, {} deg apart", PassName(kind), light_id, pass.count,
-            pass.step_deg);
+  // A calibration stop also images each laser's stripe on the board.
+  std::vector<std::string> lasers;
+  if (kind == Pass::kCalibration && dev_.range_scanner) lasers = config_.range_scanner.lasers;
+  L()->info("{} pass, light {}{}: {} stops, {} deg apart, {} laser frame(s) a stop",
+            PassName(kind), light_id,
+            board_tilt >= 0 ? ", board tilt " + std::to_string(board_tilt) : std::string(),
+            pass.count, pass.step_deg, lasers.size());
 
   Status s;
   for (int i = 0; i < pass.count && s.ok(); ++i) {
@@ -337,29 +410,18 @@ Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id,
     s = MoveAndSettle(angle, settled);
     if (!s.ok()) break;
     SetState(ScanState::kCapturing);
-    hal::CameraFrame frame;
-    s = CaptureFresh(settled, switched, frame, result);
-    if (!s.ok()) break;
-    const std::size_t expected =
-        static_cast<std::size_t>(frame.width) * static_cast<std::size_t>(frame.height) * 3;
-    if (frame.pixel_format == "RGB24" && frame.data.size() != expected) {
-      s = {Code::kFault, "camera: " + std::to_string(frame.data.size()) + " bytes for a " +
-                             std::to_string(frame.width) + "x" + std::to_string(frame.height) +
-                             " RGB24 frame"};
-      break;
+    FrameTag base;
+    base.light_id = light_id;
+    base.board_tilt = board_tilt;
+    s = StopFrame(kind, i, angle, settled, switched, base, rec, result);
+    for (std::size_t l = 0; l < lasers.size() && s.ok(); ++l) {
+      Nanos on_ns = 0, off_ns = 0;
+      s = dev_.range_scanner->SetLaser(lasers[l], true, on_ns).Prefixed("laser " + lasers[l]);
+      base.laser = lasers[l];
+      if (s.ok()) s = StopFrame(kind, i, angle, settled, std::max(switched, on_ns), base, rec, result);
+      const Status off = dev_.range_scanner->SetLaser(lasers[l], false, off_ns);
+      if (s.ok()) s = off.Prefixed("laser " + lasers[l] + " off");
     }
-    FrameTag tag = StopTag(kind, i, angle, dev_.turntable->MeasuredAngle(),
-                           frame.exposure_start_ns, settled, dev_.camera->Name());
-    tag.light_id = light_id;
-    tag.laser_on = false;
-    tag.exposure_us = frame.exposure_us;
-    tag.gain = frame.gain;
-    tag.white_balance = frame.white_balance;
-    tag.pixel_format = frame.pixel_format;
-    tag.width = frame.width;
-    tag.height = frame.height;
-    s = rec.AddFrame(tag, std::move(frame.data));  // the writer thread owns the buffer now
-    if (s.ok() && on_frame_) on_frame_(tag);
   }
   Status stop = dev_.camera->Stop();
   if (!stop.ok()) L()->warn("camera stop: {}", stop.ToString());

@@ -17,12 +17,15 @@
 
 namespace er {
 
-enum class ScanState { kIdle, kHoming, kMoving, kSettling, kCapturing, kDone, kAborted, kFault };
+// kWaiting: for the person (the button's LED on) to prop the calibration board and press the
+// button; the sequencer reads the button itself then.
+enum class ScanState { kIdle, kHoming, kMoving, kSettling, kCapturing, kWaiting, kDone, kAborted, kFault };
 const char* ScanStateName(ScanState s);
 
 struct SequencerOptions {
   int max_stale_frames = 16;       // stale frames (exposed before settle / light switch) per stop
   int max_camera_restarts = 3;     // camera timeouts per stop, each answered by Stop + Start
+  double person_timeout_s = 1800;  // waiting this long for the button before a board tilt faults
   Status Check() const;
 };
 
@@ -66,8 +69,16 @@ class Sequencer {
   bool Aborted() const { return abort_.load(); }
   Status RunPasses(const ProfileConfig& profile, SessionRecorder& rec, ScanResult& result);
   Status RangePass(const PassConfig& pass, SessionRecorder& rec);
-  Status CameraPass(const PassConfig& pass, Pass kind, int light_id, SessionRecorder& rec,
-                    ScanResult& result);
+  // One run of the stops under one light; a calibration pass also takes, at each stop, one
+  // frame with each laser alone on, and tags every frame with `board_tilt`.
+  Status CameraPass(const PassConfig& pass, Pass kind, int light_id, int board_tilt,
+                    SessionRecorder& rec, ScanResult& result);
+  // Lights the button's LED and waits for a short press (the person has propped the board at
+  // tilt `tilt`); a long press aborts.
+  Status WaitForPerson(int tilt);
+  // One frame at this stop, exposed after `settled_ns` and `switched_ns`, tagged and spooled.
+  Status StopFrame(Pass kind, int step, double angle, Nanos settled_ns, Nanos switched_ns,
+                   FrameTag base, SessionRecorder& rec, ScanResult& result);
   // Moves to the stop and waits until settled; kAborted when the flag was set meanwhile.
   Status MoveAndSettle(double angle_deg, Nanos& settled_ns);
   // A frame exposed wholly after both `settled_ns` and `switched_ns`.

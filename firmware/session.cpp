@@ -104,6 +104,7 @@ Status SessionRecorder::Begin(const RigConfig& config, const std::string& profil
                       {"start_deg", p.start_deg},
                       {"lights", p.lights},
                       {"lasers", lasers}});
+    if (p.board_tilts > 0) passes.back()["board_tilts"] = p.board_tilts;
   }
   const auto unix_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                            std::chrono::system_clock::now().time_since_epoch())

@@ -245,6 +245,8 @@ Status OpenAll(Context& c) {
   }
   if (!cfg.status_led_line.empty())
     ER_RETURN_IF_ERROR(OpenOutput(c, cfg.status_led_line, out.status_led));
+  if (!cfg.button.led_line.empty())
+    ER_RETURN_IF_ERROR(OpenOutput(c, cfg.button.led_line, out.button_led));
   return Status::Ok();
 }
 
@@ -309,6 +311,9 @@ std::vector<DeviceProbe> ProbeRigDevices(const RigConfig& config, Clock& clock, 
   if (!cfg.status_led_line.empty())
     probes.push_back({"status LED", "$.status_led_line",
                       OpenOutput(c, cfg.status_led_line, out.status_led)});
+  if (!cfg.button.led_line.empty())
+    probes.push_back({"button LED", "$.button.led_line",
+                      OpenOutput(c, cfg.button.led_line, out.button_led)});
   return probes;
 }
 

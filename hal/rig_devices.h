@@ -31,6 +31,7 @@ struct RigDevices {
   std::map<int, std::unique_ptr<Light>> lights;  // by light id
   std::unique_ptr<Button> button;                // null when the rig has none
   std::unique_ptr<DigitalOutput> status_led;     // null when the rig has none
+  std::unique_ptr<DigitalOutput> button_led;     // the button's own LED; null when none
 
   // Every device that may have attachments, for the end of a session.
   std::vector<Device*> AttachmentSources();
