@@ -110,9 +110,9 @@ TEST(Preflight, TheSimulatedRigPassesEveryCheck) {
   const std::vector<PreflightCheck> checks = RunPreflight(c, PreflightOptions{}, clock);
   std::string why;
   EXPECT_TRUE(AllOk(checks, why)) << why;
-  // Every line, the table, the camera (format and a frame), the scanner, lights, button, LED
-  // and the spool.
-  EXPECT_EQ(checks.size(), c.lines.size() + 1 + 1 + 1 + c.lights.size() + 1 + 1 + 2 + 1);
+  // Every line, the table, the camera (format and a frame), the scanner, lights, button, LED,
+  // the button's LED and the spool.
+  EXPECT_EQ(checks.size(), c.lines.size() + 1 + 1 + 1 + c.lights.size() + 1 + 1 + 1 + 2 + 1);
   std::ostringstream out;
   EXPECT_EQ(PrintPreflight(checks, out), 0);
   EXPECT_NE(out.str().find("all "), std::string::npos);
