@@ -40,7 +40,7 @@ void WriteRangeDataset(const std::string& out, const std::string& session_id,
     t.session_id = session_id;
     t.seq = i + 1;
     t.pass = Pass::kRange;
-    t.light_id = s.light_id;
+    t.laser = s.laser;
     t.laser_on = true;
     t.step_index = static_cast<int>(i);
     t.commanded_angle_deg = s.angle_deg;

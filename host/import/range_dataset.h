@@ -35,7 +35,7 @@ struct ImportedScan {
   int width = 0;                    // grid columns, or vertex count
   int height = 0;                   // grid rows, or 1
   double angle_deg = 0.0;           // table angle
-  int light_id = -1;                // the tag's light_id (a line-laser profile: its laser)
+  std::string laser;                // the tag's laser: the laser line that drew a line-laser profile
 };
 
 // Throws er::Error when `out` already holds a capture or a file cannot be written. `import`

@@ -4,6 +4,7 @@
 
 #include "common/log.h"
 #include "host/reconstruct/dataset_scans.h"
+#include "host/reconstruct/profile_frame.h"
 #include "host/reconstruct/range_pass.h"
 
 namespace er {
@@ -16,7 +17,9 @@ constexpr const char* kMeshFormat = "PLY-MESH";
 class GridPass final : public RangePassKind {
  public:
   const char* Name() const override { return "grid"; }
-  bool Reads(const std::string& f) const override { return f == kGridFormat || f == kMeshFormat; }
+  bool Reads(const FrameTag& t) const override {
+    return !IsProfileFrame(t) && (t.pixel_format == kGridFormat || t.pixel_format == kMeshFormat);
+  }
 
   RangePassOutput Reconstruct(const Dataset& d, ReconstructOptions& o) const override {
     auto log = Log("reconstruct");

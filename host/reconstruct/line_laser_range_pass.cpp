@@ -1,5 +1,7 @@
 // The line-laser kind of range pass: profiles placed by the calibration's cam_from_table
 // (reconstruct.h ReconstructProfiles), the mesh in the rig's world.
+#include <algorithm>
+
 #include "common/log.h"
 #include "host/reconstruct/profile_frame.h"
 #include "host/reconstruct/range_pass.h"
@@ -10,20 +12,23 @@ namespace {
 class LineLaserPass final : public RangePassKind {
  public:
   const char* Name() const override { return "line-laser"; }
-  bool Reads(const std::string& f) const override { return f == kProfileFrameFormat; }
+  bool Reads(const FrameTag& t) const override { return IsProfileFrame(t); }
 
   RangePassOutput Reconstruct(const Dataset& d, ReconstructOptions& o) const override {
-    const std::string where = d.dir + "/calibration.json: $.camera.cam_from_table";
-    if (!d.calibration.contains("camera") || !d.calibration["camera"].contains("cam_from_table"))
+    // The profiles are in the scanner frame, placed by scanner_from_table (a line-laser rig's
+    // scanner frame is its camera's, so the normals face the camera that saw each point).
+    const std::string where = d.dir + "/calibration.json: $.scanner.scanner_from_table";
+    if (!d.calibration.contains("scanner") || !d.calibration["scanner"].contains("scanner_from_table"))
       throw Error(where + " is missing: line-laser profiles are placed by the calibration",
                   Code::kInvalidArgument);
     Pose3 cam_from_table;
-    ThrowIfError(PoseFromJson(d.calibration["camera"]["cam_from_table"], cam_from_table, where));
+    ThrowIfError(PoseFromJson(d.calibration["scanner"]["scanner_from_table"], cam_from_table, where));
     std::vector<LaserProfile> profiles;
-    std::vector<std::string> files;
+    std::vector<std::string> lasers;  // index = the laser's index in the pass, first seen first
     for (const FrameTag* t : d.Frames(Pass::kRange)) {
-      profiles.push_back(ReadProfileFrame(d, *t));
-      files.push_back(FrameFileName(*t));
+      auto it = std::find(lasers.begin(), lasers.end(), t->laser);
+      if (it == lasers.end()) it = lasers.insert(lasers.end(), t->laser);
+      profiles.push_back(ReadProfileFrame(d, *t, static_cast<int>(it - lasers.begin())));
     }
     Log("reconstruct")->info("{} line-laser profiles read", profiles.size());
     RangePassOutput out;
@@ -35,6 +40,7 @@ class LineLaserPass final : public RangePassKind {
                        "the calibration's cam_from_table and its tag's table angle"},
         {"cam_from_table", PoseToJson(cam_from_table)},
         {"profiles", profiles.size()},
+        {"lasers", lasers},
         {"scans", nlohmann::json::array()}};
     out.report = ReconstructReportJson({}, out.result);
     out.report["range_pass"] = Name();

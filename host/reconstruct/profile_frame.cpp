@@ -1,32 +1,36 @@
 #include "host/reconstruct/profile_frame.h"
 
-#include "common/mesh.h"
-
 namespace er {
 
-std::vector<std::uint8_t> ProfileFrameBytes(const LaserProfile& p) {
-  TriMesh m;
-  for (const auto& x : p.points_cam) m.vertices.push_back(x.cast<float>());
-  m.reflectance = p.intensity;
-  return MeshPlyBytes(m);
+namespace {
+constexpr const char* kRangeFormat = "PLY";
+}  // namespace
+
+bool IsProfileFrame(const FrameTag& t) {
+  return t.pixel_format == kRangeFormat && t.width == 1 && !t.laser.empty();
 }
 
-LaserProfile ReadProfileFrame(const Dataset& d, const FrameTag& t) {
-  const std::string path = d.PathOf(t);
-  TriMesh m;
-  ThrowIfError(ReadMeshPly(path, m));
-  if (!m.faces.empty()) throw Error(path + ": a profile is a point cloud, this file has faces");
-  if (t.light_id < 0)
-    throw Error(path + ": the tag's light_id (the laser that drew the profile) is " +
-                    std::to_string(t.light_id),
-                Code::kInvalidArgument);
+LaserProfile ProfileFromScan(const RangeScan& scan, double angle_deg, int laser) {
   LaserProfile p;
-  p.angle_deg = t.measured_angle_deg;
-  p.laser = t.light_id;
-  p.points_cam.reserve(m.vertices.size());
-  for (const auto& v : m.vertices) p.points_cam.push_back(v.cast<double>());
-  if (m.reflectance.size() == m.vertices.size()) p.intensity = std::move(m.reflectance);
+  p.angle_deg = angle_deg;
+  p.laser = laser;
+  for (std::size_t i = 0; i < scan.valid.size(); ++i) {
+    if (!scan.valid[i]) continue;
+    p.points_cam.push_back(scan.points[i].cast<double>());
+    p.intensity.push_back(i < scan.reflectance.size() ? scan.reflectance[i] : 0.0f);
+  }
   return p;
+}
+
+LaserProfile ReadProfileFrame(const Dataset& d, const FrameTag& t, int laser) {
+  const std::string path = d.PathOf(t);
+  RangeScan scan;
+  ThrowIfError(ReadRangeScanPly(path, scan));
+  if (scan.cols != 1)
+    throw Error(path + ": a line-laser profile has one column, this scan has " +
+                    std::to_string(scan.cols),
+                Code::kInvalidArgument);
+  return ProfileFromScan(scan, t.measured_angle_deg, laser);
 }
 
 }  // namespace er

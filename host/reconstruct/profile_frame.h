@@ -1,23 +1,24 @@
 #pragma once
-// A line-laser profile as a range frame of a dataset, until the firmware's own form lands:
-//   pixel_format  "PLY-PROFILE"
-//   file          a PLY point cloud (common/mesh.h layout, no faces): vertices = the points in
-//                 the camera frame (metres), reflectance = the stripe intensity (0..1)
-//   tag           measured_angle_deg = the table angle; light_id = the laser's index (the light
-//                 that was on); width = the point count, height = 1
-#include <cstdint>
+// A line-laser profile as the firmware records it (common/range_scan.h): a range frame of
+// pixel_format "PLY" whose scan is one column (one entry per image row, valid where the row had
+// a stripe peak), in the scanner frame (a line-laser rig's scanner frame is its camera's), with
+// the stripe's on-minus-off difference as reflectance; the tag names the laser (FrameTag::laser)
+// and the stop's angles.
 #include <string>
 #include <vector>
 
 #include "common/dataset.h"
+#include "common/range_scan.h"
 #include "host/reconstruct/laser_profile.h"
 
 namespace er {
 
-inline constexpr const char* kProfileFrameFormat = "PLY-PROFILE";
-
-std::vector<std::uint8_t> ProfileFrameBytes(const LaserProfile& profile);
-// Throws er::Error naming the file when it cannot be read or the tag does not fit it.
-LaserProfile ReadProfileFrame(const Dataset& dataset, const FrameTag& tag);
+// Whether a range frame's tag is a line-laser profile's (one column, a laser named).
+bool IsProfileFrame(const FrameTag& tag);
+// The profile from its scan; `laser` is the laser's index in the pass.
+LaserProfile ProfileFromScan(const RangeScan& scan, double angle_deg, int laser);
+// Reads the frame's file. Throws er::Error naming the file when it cannot be read or is not a
+// one-column scan.
+LaserProfile ReadProfileFrame(const Dataset& dataset, const FrameTag& tag, int laser);
 
 }  // namespace er

@@ -24,16 +24,17 @@ const RangePassKind& RangePassKindOf(const Dataset& d) {
   if (frames.empty()) throw Error(d.dir + ": no range frames in the capture", Code::kNotFound);
   const RangePassKind* kind = nullptr;
   for (KindFn k : kKinds)
-    if (k().Reads(frames[0]->pixel_format)) kind = &k();
+    if (k().Reads(*frames[0])) kind = &k();
   if (!kind)
     throw Error(d.dir + ": range frames of format \"" + frames[0]->pixel_format +
                     "\" (seq " + std::to_string(frames[0]->seq) + "): no reconstruction reads it",
                 Code::kUnsupported);
   for (const FrameTag* t : frames)
-    if (!kind->Reads(t->pixel_format))
+    if (!kind->Reads(*t))
       throw Error(d.dir + ": range frame seq " + std::to_string(t->seq) + " is \"" +
-                      t->pixel_format + "\" but the pass began as " + kind->Name() +
-                      " frames; one range pass has one shape",
+                      t->pixel_format + "\" " + std::to_string(t->width) + "x" +
+                      std::to_string(t->height) + (t->laser.empty() ? "" : " of laser " + t->laser) +
+                      " but the pass began as " + kind->Name() + " frames; one range pass has one shape",
                   Code::kInvalidArgument);
   return *kind;
 }

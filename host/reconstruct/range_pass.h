@@ -5,8 +5,8 @@
 //               grid normals, registration from the tags' angles (grid_range_pass.cpp)
 //   line-laser  one profile per table stop and laser (profile_frame.h): one cloud placed by the
 //               calibration, no registration (line_laser_range_pass.cpp)
-// Both end in the one surface path (surface.h). A kind is picked from the range frames'
-// pixel_format, once, here; nothing downstream asks which kind ran.
+// Both end in the one surface path (surface.h). A kind is picked from the range frames' tags
+// (format and shape), once, here; nothing downstream asks which kind ran.
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -28,8 +28,8 @@ class RangePassKind {
  public:
   virtual ~RangePassKind() = default;
   virtual const char* Name() const = 0;
-  // Whether this kind reads range frames of this pixel format (FrameTag::pixel_format).
-  virtual bool Reads(const std::string& pixel_format) const = 0;
+  // Whether this kind reads this range frame (its pixel format and shape).
+  virtual bool Reads(const FrameTag& tag) const = 0;
   // Reads the range frames, fits `options` to the dataset (scanner model, calibration, floor)
   // and reconstructs. Throws er::Error naming the file or field that is bad.
   virtual RangePassOutput Reconstruct(const Dataset& dataset,

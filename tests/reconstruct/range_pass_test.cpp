@@ -19,15 +19,31 @@
 namespace er {
 namespace {
 
-ImportedScan Frame(const std::string& format, double angle, int light = -1) {
+ImportedScan Frame(const std::string& format, double angle, const std::string& laser = "") {
   ImportedScan s;
   s.source = "test";
   s.bytes = {1, 2, 3};
   s.pixel_format = format;
-  s.width = 1;
-  s.height = 1;
+  s.width = laser.empty() ? 4 : 1;
+  s.height = 4;
   s.angle_deg = angle;
-  s.light_id = light;
+  s.laser = laser;
+  return s;
+}
+
+// A profile as the line-laser driver records it: one column, an entry per image row.
+ImportedScan ProfileFrame(const LaserProfile& p, const std::string& laser, int rows) {
+  RangeScan scan;
+  scan.Resize(rows, 1);
+  for (std::size_t i = 0; i < p.points_cam.size() && static_cast<int>(i) < rows; ++i) {
+    const std::size_t r = i * rows / std::max<std::size_t>(1, p.points_cam.size());
+    scan.points[r] = p.points_cam[i].cast<float>();
+    scan.reflectance[r] = p.intensity.empty() ? 0.0f : p.intensity[i];
+    scan.valid[r] = 1;
+  }
+  ImportedScan s = Frame("PLY", p.angle_deg, laser);
+  s.bytes = RangeScanPlyBytes(scan);
+  s.height = rows;
   return s;
 }
 
@@ -45,7 +61,7 @@ TEST(RangePassTest, TheFramesFormatPicksTheKind) {
   WriteRangeDataset(tmp.path() + "/mesh", "m", {Frame("PLY-MESH", 0)}, {{"format", "test"}});
   EXPECT_STREQ(RangePassKindOf(Open(tmp.path() + "/mesh")).Name(), "grid");
   WriteRangeDataset(tmp.path() + "/laser", "l",
-                    {Frame(kProfileFrameFormat, 0, 0), Frame(kProfileFrameFormat, 0, 1)},
+                    {Frame("PLY", 0, "laser_left"), Frame("PLY", 0, "laser_right")},
                     {{"format", "test"}});
   EXPECT_STREQ(RangePassKindOf(Open(tmp.path() + "/laser")).Name(), "line-laser");
 }
@@ -59,7 +75,7 @@ TEST(RangePassTest, UnknownAndMixedFormatsAreRefusedByName) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("\"TIFF\""), std::string::npos) << e.what();
   }
-  WriteRangeDataset(tmp.path() + "/mixed", "x", {Frame("PLY", 0), Frame(kProfileFrameFormat, 0, 0)},
+  WriteRangeDataset(tmp.path() + "/mixed", "x", {Frame("PLY", 0), Frame("PLY", 0, "laser_left")},
                     {{"format", "test"}});
   try {
     RangePassKindOf(Open(tmp.path() + "/mixed"));
@@ -74,11 +90,11 @@ TEST(RangePassTest, ProfileFrameKeepsPointsIntensityAngleAndLaser) {
   LaserProfile p;
   p.points_cam = {{0.01, -0.02, 0.6}, {0.011, -0.019, 0.61}};
   p.intensity = {0.25f, 0.75f};
-  ImportedScan s = Frame(kProfileFrameFormat, 12.5, 1);
-  s.bytes = ProfileFrameBytes(p);
+  const ImportedScan s = ProfileFrame(p, "laser_right", 480);
   WriteRangeDataset(tmp.path() + "/d", "p", {s}, {{"format", "test"}});
   const Dataset d = Open(tmp.path() + "/d");
-  const LaserProfile q = ReadProfileFrame(d, *d.Frames(Pass::kRange)[0]);
+  ASSERT_TRUE(IsProfileFrame(*d.Frames(Pass::kRange)[0]));
+  const LaserProfile q = ReadProfileFrame(d, *d.Frames(Pass::kRange)[0], 1);
   EXPECT_DOUBLE_EQ(q.angle_deg, 12.5);
   EXPECT_EQ(q.laser, 1);
   ASSERT_EQ(q.points_cam.size(), 2u);
@@ -105,15 +121,13 @@ TEST(RangePassTest, EtexReconstructsALineLaserDataset) {
   const auto profiles = test::SimulateProfiles(sim.scene->Mesh(), *rc, cam, cam_from_table,
                                                test::LasersBesideCamera(cam_from_table, 30.0), po);
   std::vector<ImportedScan> frames;
-  for (const LaserProfile& p : profiles) {
-    ImportedScan s = Frame(kProfileFrameFormat, p.angle_deg, p.laser);
-    s.bytes = ProfileFrameBytes(p);
-    s.width = static_cast<int>(p.points_cam.size());
-    frames.push_back(std::move(s));
-  }
-  // The calibration a perfect `etex calibrate` would give: the camera the stripes were seen by.
+  for (const LaserProfile& p : profiles)
+    frames.push_back(ProfileFrame(p, p.laser == 0 ? "laser_left" : "laser_right", cam.height));
+  // The calibration a perfect `etex calibrate` would give: the camera the stripes were seen by,
+  // which is a line-laser rig's scanner.
   CalibrationConfig calib = sim.config.calibration;
   calib.cam_from_table = cam_from_table;
+  calib.scanner_from_table = cam_from_table;
   const nlohmann::json cj = calib.ToJson();
   test::TempDir tmp;
   const std::string dir = tmp.path() + "/capture";
