@@ -13,7 +13,7 @@ target_link_libraries(er_host_align PUBLIC er_raycast PRIVATE opencv_core opencv
 # Calibration: board detection (aruco), calibrateCamera (calib3d), the images it reads.
 file(GLOB ER_CALIBRATE_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calibrate/*.cpp)
 add_library(er_host_calibrate ${ER_CALIBRATE_SRC})
-target_link_libraries(er_host_calibrate PUBLIC er_common opencv_core opencv_imgproc opencv_calib3d opencv_aruco
+target_link_libraries(er_host_calibrate PUBLIC er_common er_dataset opencv_core opencv_imgproc opencv_calib3d opencv_aruco
                       PRIVATE opencv_imgcodecs)
 find_package(Open3D REQUIRED)
 # Global, so targets outside host/ (tests) that link er_host_reconstruct see it too.

@@ -1,0 +1,252 @@
+#include "host/calibrate/calibrate_sweep.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <tuple>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+
+#include "common/atomic_file.h"
+#include "common/geometry.h"
+#include "host/calibrate/residual_picture.h"
+
+namespace er {
+namespace {
+
+using StopKey = std::tuple<int, int>;  // board tilt, step index
+
+template <typename... A>
+std::string Fmt(const char* f, A... a) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, f, a...);
+  return buf;
+}
+
+std::string FrameName(const FrameTag& t) {
+  return FrameFileName(t) + " (tilt " + std::to_string(t.board_tilt) + ", " + Fmt("%g", t.commanded_angle_deg) +
+         " deg" + (t.laser.empty() ? "" : ", " + t.laser) + ")";
+}
+
+cv::Mat ReadFrame(const Dataset& d, const FrameTag& t, int flags) {
+  const cv::Mat m = cv::imread(d.PathOf(t), flags);
+  if (m.empty()) throw Error(d.PathOf(t) + ": not a readable image", Code::kIo);
+  return m;
+}
+
+std::vector<std::string> LaserLines(const nlohmann::json& rig) {
+  std::vector<std::string> lines;
+  const nlohmann::json* rs = rig.contains("range_scanner") ? &rig["range_scanner"] : nullptr;
+  if (rs && rs->contains("lasers") && (*rs)["lasers"].is_array())
+    for (const auto& l : (*rs)["lasers"]) if (l.is_string()) lines.push_back(l.get<std::string>());
+  return lines;
+}
+
+// The range scanner's grid for a line-laser rig: the camera's pinhole scaled to cols x rows.
+Intrinsics ScannerGrid(const Intrinsics& camera, const nlohmann::json& rig) {
+  int cols = camera.width, rows = camera.height;
+  if (rig.contains("range_scanner")) {
+    cols = rig["range_scanner"].value("cols", cols);
+    rows = rig["range_scanner"].value("rows", rows);
+  }
+  return camera.Pinhole().Scaled(cols, rows);
+}
+
+// The stripe points and the fitted planes over one laser-off view (colour), for the picture.
+cv::Mat StripePicture(const cv::Mat& off_bgr, const Intrinsics& k, const Pose3& cam_from_board, const BoardSpec& b,
+                      const std::vector<LaserFit>& lasers) {
+  cv::Mat pic = off_bgr.clone();
+  const cv::Scalar colours[] = {{255, 0, 255}, {255, 255, 0}, {0, 165, 255}, {0, 255, 0}};
+  const double w = b.squares_x * b.square_m(), h = b.squares_y * b.square_m();
+  for (std::size_t l = 0; l < lasers.size(); ++l) {
+    const cv::Scalar c = colours[l % 4];
+    for (const Vec3& p : lasers[l].points) {
+      const Eigen::Vector2d q = k.Project(p) - Eigen::Vector2d(0.5, 0.5);
+      cv::circle(pic, cv::Point2d(q.x(), q.y()), 0, c, 1);
+    }
+    // The fitted plane where it meets this view's board: n_b.X + d_b = 0 with z = 0 in the board frame.
+    const Vec3 nb = cam_from_board.linear().transpose() * lasers[l].plane.normal;
+    const double db = lasers[l].plane.normal.dot(cam_from_board.translation()) + lasers[l].plane.d;
+    std::vector<cv::Point2d> line;
+    for (int s = 0; s <= 200; ++s) {
+      Vec3 x;
+      if (std::abs(nb.x()) > std::abs(nb.y())) {
+        const double y = h * s / 200.0;
+        x = Vec3(-(db + nb.y() * y) / nb.x(), y, 0);
+      } else {
+        const double xx = w * s / 200.0;
+        x = Vec3(xx, -(db + nb.x() * xx) / nb.y(), 0);
+      }
+      if (x.x() < 0 || x.x() > w || x.y() < 0 || x.y() > h) continue;
+      const Eigen::Vector2d q = k.Project(cam_from_board * x) - Eigen::Vector2d(0.5, 0.5);
+      line.emplace_back(q.x(), q.y());
+    }
+    for (std::size_t i = 1; i < line.size(); ++i) cv::line(pic, line[i - 1], line[i], c, 1, cv::LINE_AA);
+    cv::putText(pic, lasers[l].line + Fmt(" plane rms %.3f mm", lasers[l].plane.rms_mm),
+                cv::Point(8, 22 + 20 * static_cast<int>(l + 1)), cv::FONT_HERSHEY_SIMPLEX, 0.5, c, 1, cv::LINE_AA);
+  }
+  cv::putText(pic, "stripe points (all stops) and fitted planes on this view's board", cv::Point(8, 20),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
+  return pic;
+}
+
+}  // namespace
+
+Status SweepOptions::Check() const {
+  if (Status s = intrinsics.Check(); !s.ok()) return s;
+  if (Status s = plane.Check(); !s.ok()) return s;
+  if (min_stripe_points < 3) return {Code::kInvalidArgument, "min_stripe_points: at least 3"};
+  return Status::Ok();
+}
+
+SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, const SweepOptions& o) {
+  if (b.type != BoardSpec::Type::kCharuco)
+    throw Error("the rig sweep needs a ChArUco board (a chessboard's corner order is ambiguous)");
+  SweepCalibration c;
+  c.board = b;
+  c.dataset = d.dir;
+  const std::vector<const FrameTag*> frames = d.Frames(Pass::kCalibration);
+  c.frames = static_cast<int>(frames.size());
+  if (frames.empty()) throw Error(d.dir + ": the capture has no calibration pass (profile calibrate)");
+
+  // Laser-off frames: the board views; laser-on frames by stop.
+  std::vector<CalibrationView> views;
+  std::vector<const FrameTag*> view_tags;
+  std::vector<cv::Mat> greys;
+  std::map<StopKey, const FrameTag*> off_at;
+  std::map<std::string, std::vector<const FrameTag*>> on_frames;
+  int width = 0, height = 0;
+  for (const FrameTag* t : frames) {
+    if (!t->laser.empty()) {
+      on_frames[t->laser].push_back(t);
+      continue;
+    }
+    const cv::Mat grey = ReadFrame(d, *t, cv::IMREAD_GRAYSCALE);
+    if (width == 0) {
+      width = grey.cols;
+      height = grey.rows;
+    }
+    CalibrationView v{FrameFileName(*t), DetectBoard(grey, b, o.intrinsics.min_corners)};
+    if (!v.detection.usable() || grey.cols != width || grey.rows != height) {
+      c.left_out.push_back({FrameName(*t), v.detection.usable() ? "another image size" : v.detection.problem});
+      continue;
+    }
+    off_at[{t->board_tilt, t->step_index}] = t;
+    views.push_back(std::move(v));
+    view_tags.push_back(t);
+    greys.push_back(grey);
+  }
+  auto with_left_out = [&](const Error& e) {
+    std::string msg = e.what();
+    for (const LeftOutImage& l : c.left_out) msg += "\n  left out " + l.image + ": " + l.reason;
+    return Error(msg, e.code() == Code::kInvalidArgument ? Code::kNotFound : e.code());
+  };
+  try {
+    c.intrinsics = CalibrateIntrinsics(views, b, width, height, o.intrinsics);
+  } catch (const Error& e) {
+    throw with_left_out(e);
+  }
+  std::map<StopKey, Pose3> pose_at;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const FrameTag* t = view_tags[v];
+    c.stops.push_back({t->board_tilt, t->commanded_angle_deg, c.intrinsics.cam_from_board[v]});
+    pose_at[{t->board_tilt, t->step_index}] = c.intrinsics.cam_from_board[v];
+  }
+  try {
+    c.axis = FitTableAxis(c.stops, b);
+  } catch (const Error& e) {
+    throw with_left_out(Error("table axis: " + std::string(e.what()), e.code()));
+  }
+
+  // Lasers: every line the rig-config names, each needing stripe points on the board.
+  std::vector<std::string> lines = LaserLines(d.rig_config);
+  for (const auto& [line, tags] : on_frames)
+    if (std::find(lines.begin(), lines.end(), line) == lines.end()) lines.push_back(line);
+  StripeOptions so = o.stripe;
+  if (d.rig_config.contains("range_scanner")) {
+    const nlohmann::json& rs = d.rig_config["range_scanner"];
+    so.vertical = rs.value("stripe", std::string("vertical")) != "horizontal";
+    so.threshold = rs.value("peak_threshold", so.threshold);
+    so.window = rs.value("peak_window", so.window);
+  }
+  for (const std::string& line : lines) {
+    LaserFit f;
+    f.line = line;
+    for (const FrameTag* t : on_frames[line]) {
+      const StopKey key{t->board_tilt, t->step_index};
+      if (!off_at.count(key)) continue;  // its stop's board was not found
+      const cv::Mat on = ReadFrame(d, *t, cv::IMREAD_COLOR), off = ReadFrame(d, *off_at[key], cv::IMREAD_COLOR);
+      const std::vector<Vec3> pts = StripePointsOnBoard(on, off, c.intrinsics.camera, pose_at[key], b, so);
+      if (!pts.empty()) ++f.frames;
+      f.points.insert(f.points.end(), pts.begin(), pts.end());
+    }
+    if (static_cast<int>(f.points.size()) < o.min_stripe_points)
+      throw with_left_out(Error(Fmt("laser %s: %zu stripe points on the board in %zu on frames (at least %d needed): "
+                                    "the laser was never seen on the board",
+                                    line.c_str(), f.points.size(), on_frames[line].size(), o.min_stripe_points),
+                                Code::kNotFound));
+    try {
+      f.plane = FitPlaneRansac(f.points, o.plane);
+    } catch (const Error& e) {
+      throw with_left_out(Error("laser " + line + ": " + e.what(), Code::kNotFound));
+    }
+    c.lasers.push_back(std::move(f));
+  }
+  if (lines.empty()) spdlog::warn("calibrate: the rig-config names no laser; no laser plane");
+  c.scanner = ScannerGrid(c.intrinsics.camera, d.rig_config);
+
+  // The picture: the corners' residuals, and the stripes over a middle view of the first tilt.
+  c.picture = ResidualPicture(greys, views, c.intrinsics);
+  if (!c.lasers.empty()) {
+    const std::size_t mid = views.size() / 2;
+    const cv::Mat stripes = StripePicture(ReadFrame(d, *view_tags[mid], cv::IMREAD_COLOR), c.intrinsics.camera,
+                                          c.intrinsics.cam_from_board[mid], b, c.lasers);
+    cv::Mat tile;
+    const double s = static_cast<double>(c.picture.cols) / stripes.cols;
+    cv::resize(stripes, tile, cv::Size(c.picture.cols, static_cast<int>(stripes.rows * s)), 0, 0, cv::INTER_AREA);
+    cv::vconcat(c.picture, tile, c.picture);
+  }
+  return c;
+}
+
+nlohmann::json SweepCalibration::ToJson() const {
+  nlohmann::json left = nlohmann::json::array();
+  for (const LeftOutImage& l : left_out) left.push_back({{"frame", l.image}, {"reason", l.reason}});
+  nlohmann::json lasers_j = nlohmann::json::array(), planes_j = nlohmann::json::object();
+  for (const LaserFit& l : lasers) {
+    lasers_j.push_back({{"line", l.line}, {"plane_cam", l.plane.PlaneCam()}});
+    nlohmann::json p = l.plane.ToJson();
+    p["frames"] = l.frames;
+    planes_j[l.line] = p;
+  }
+  nlohmann::json residuals = intrinsics.ToJson();
+  residuals["axis"] = axis.ToJson();
+  residuals["lasers"] = planes_j;
+  nlohmann::json tilts = nlohmann::json::object();
+  for (const SweepStop& s : stops) tilts[std::to_string(s.sweep)] = tilts.value(std::to_string(s.sweep), 0) + 1;
+  return {{"camera", {{"intrinsics", IntrinsicsToJson(intrinsics.camera)},
+                      {"cam_from_table", PoseToJson(axis.cam_from_table)}}},
+          {"scanner", {{"intrinsics", IntrinsicsToJson(scanner)}, {"scanner_from_table", PoseToJson(axis.cam_from_table)}}},
+          {"lasers", lasers_j},
+          {"residuals", residuals},
+          {"provenance", {{"method", "sweep"}, {"dataset", dataset}, {"board", BoardSpecToJson(board)},
+                          {"frames", frames}, {"views_per_tilt", tilts}, {"left_out", left}}}};
+}
+
+std::string WriteSweepCalibration(const std::string& path, const SweepCalibration& c) {
+  std::string stem = path;
+  if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
+  const std::string png = stem + "-residuals.png";
+  std::vector<std::uint8_t> bytes;
+  if (!c.picture.empty() && !cv::imencode(".png", c.picture, bytes)) throw Error("cannot encode " + png, Code::kIo);
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) ThrowIfError(MakeDirs(parent.string()));
+  if (!bytes.empty()) ThrowIfError(WriteFileAtomic(png, bytes));
+  ThrowIfError(WriteFileAtomic(path, c.ToJson().dump(2) + "\n"));
+  return png;
+}
+
+}  // namespace er

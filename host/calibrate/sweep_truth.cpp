@@ -1,0 +1,103 @@
+#include "host/calibrate/sweep_truth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <vector>
+
+#include <Eigen/SVD>
+
+#include "common/geometry.h"
+
+namespace er {
+namespace {
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+double AngleDeg(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * kDeg;
+}
+
+bool ReadJson(const std::string& path, nlohmann::json& out) {
+  std::ifstream in(path);
+  if (!in) return false;
+  out = nlohmann::json::parse(in, nullptr, false);
+  return !out.is_discarded();
+}
+
+}  // namespace
+
+LensError CompareLenses(const Intrinsics& truth, const Intrinsics& est, int cols, int rows) {
+  std::vector<Vec3> a, b;
+  std::vector<Eigen::Vector2d> px;
+  for (int j = 0; j <= rows; ++j) {
+    for (int i = 0; i <= cols; ++i) {
+      const double u = i * truth.width / static_cast<double>(cols), v = j * truth.height / static_cast<double>(rows);
+      px.emplace_back(u, v);
+      a.push_back(truth.Unproject(u, v).normalized());
+      b.push_back(est.Unproject(u, v).normalized());
+    }
+  }
+  Mat3 H = Mat3::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) H += b[i] * a[i].transpose();
+  Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 R = svd.matrixU() * svd.matrixV().transpose();  // R * a ~ b
+  if (R.determinant() < 0) {
+    Mat3 U = svd.matrixU();
+    U.col(2) *= -1;
+    R = U * svd.matrixV().transpose();
+  }
+  std::vector<double> err;
+  for (std::size_t i = 0; i < a.size(); ++i) err.push_back((est.Project(R * a[i]) - px[i]).norm());
+  std::sort(err.begin(), err.end());
+  return {err[err.size() / 2], err[static_cast<std::size_t>(0.95 * (err.size() - 1))]};
+}
+
+nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c) {
+  nlohmann::json truth;
+  if (!ReadJson(d.dir + "/ground_truth/camera_truth.json", truth) || !truth.contains("frames") ||
+      truth["frames"].empty())
+    return nullptr;
+  const nlohmann::json& f0 = truth["frames"][0];
+  Intrinsics k;
+  Pose3 cam_from_world;
+  if (!IntrinsicsFromJson(f0["intrinsics"], k, "$.frames[0].intrinsics").ok() ||
+      !PoseFromJson(f0["cam_from_world"], cam_from_world, "$.frames[0].cam_from_world").ok())
+    return nullptr;
+  const Pose3 cam_from_table = cam_from_world * TableFromWorld(f0.value("table_angle_deg", 0.0)).inverse();
+  const Intrinsics& e = c.intrinsics.camera;
+  const LensError lens = CompareLenses(k, e);
+  nlohmann::json out;
+  out["intrinsics"] = {{"fx_rel", e.fx / k.fx - 1},         {"fy_rel", e.fy / k.fy - 1},
+                       {"cx_px", e.cx - k.cx},              {"cy_px", e.cy - k.cy},
+                       {"lens_median_px", lens.median_px},  {"lens_p95_px", lens.p95_px}};
+  // The axis: direction, and where the estimated axis meets the true table surface.
+  const Vec3 zt = cam_from_table.linear().col(2), ot = cam_from_table.translation();
+  const Vec3 ze = c.axis.cam_from_table.linear().col(2), oe = c.axis.cam_from_table.translation();
+  const Vec3 hit = oe + ze * ((ot - oe).dot(zt) / ze.dot(zt));
+  out["axis"] = {{"direction_deg", AngleDeg(zt, ze)},
+                 {"position_mm", (hit - ot).norm() * 1e3},
+                 {"origin_height_mm", (oe - ot).dot(zt) * 1e3}};
+  nlohmann::json lasers = nlohmann::json::object();
+  const nlohmann::json& rig = d.rig_config;
+  if (rig.contains("sim") && rig["sim"].contains("lasers")) {
+    for (const nlohmann::json& l : rig["sim"]["lasers"]) {
+      const std::string line = l.value("line", "");
+      const auto fit = std::find_if(c.lasers.begin(), c.lasers.end(), [&](const LaserFit& f) { return f.line == line; });
+      if (fit == c.lasers.end() || !l.contains("plane_table")) continue;
+      const std::vector<double> p = l["plane_table"].get<std::vector<double>>();
+      const Vec3 nt = Vec3(p[0], p[1], p[2]);
+      Vec3 n = cam_from_table.linear() * (nt / nt.norm());
+      double dd = p[3] / nt.norm() - n.dot(cam_from_table.translation());
+      if (n.dot(fit->plane.normal) < 0) {
+        n = -n;
+        dd = -dd;
+      }
+      lasers[line] = {{"normal_deg", AngleDeg(n, fit->plane.normal)}, {"offset_mm", (fit->plane.d - dd) * 1e3}};
+    }
+  }
+  out["lasers"] = lasers;
+  return out;
+}
+
+}  // namespace er
