@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <set>
 
 #include "common/json_reader.h"
@@ -303,6 +304,59 @@ void CrossCheck(const RigConfig& c, Problems& p) {
     p.Add("$.calibration.camera", "size differs from $.camera width/height");
 }
 
+// The calibration section, inline or from its own file (etex calibrate's output, whose
+// residuals and provenance are kept as written).
+void ReadCalibration(JsonReader& r, CalibrationConfig& cal, Problems& p) {
+  r.Object("camera", [&](JsonReader& cr) {
+    cr.Object("intrinsics", [&](JsonReader& kr) { ReadIntrinsics(kr, cal.camera); }, true);
+    ReadPose(cr, "cam_from_table", cal.cam_from_table, p, true);
+  }, true);
+  r.Object("scanner", [&](JsonReader& sr) {
+    sr.Object("intrinsics", [&](JsonReader& kr) { ReadIntrinsics(kr, cal.scanner); }, true);
+    ReadPose(sr, "scanner_from_table", cal.scanner_from_table, p, true);
+  }, true);
+  r.ObjectArray("lasers", [&](JsonReader& lr, std::size_t) {
+    CalibrationConfig::Laser l;
+    l.line = lr.String("line", l.line, true);
+    l.plane_cam = lr.Numbers("plane_cam", l.plane_cam, 4, true);
+    const std::vector<double>& n = l.plane_cam;
+    if (n.size() == 4 && n[0] * n[0] + n[1] * n[1] + n[2] * n[2] < 1e-12)
+      lr.Fail("plane_cam", "the plane normal [nx, ny, nz] must not be zero");
+    cal.lasers.push_back(l);
+  });
+  r.ObjectArray("lights", [&](JsonReader& lr, std::size_t) {
+    CalibrationConfig::Light l;
+    l.id = static_cast<int>(lr.Integer("id", l.id, 0, 63, true));
+    const std::vector<double> pos = lr.Numbers("position_table", {}, 3, true);
+    if (pos.size() == 3) l.position_table = Vec3(pos[0], pos[1], pos[2]);
+    // A light farther than this is no point light of a turntable rig: a unit slip (mm?).
+    if (l.position_table.norm() > 100) lr.Fail("position_table", "is more than 100 m from the table (metres expected)");
+    cal.lights.push_back(l);
+  });
+  for (const char* key : {"residuals", "provenance"})
+    if (const nlohmann::json* v = r.Raw(key); v && !v->is_object()) r.Fail(key, "expected an object");
+}
+
+// $.calibration as a file name: relative to the rig-config's folder. Problems inside the file
+// are reported at $.calibration with the file's name and their path in the file. Returns the
+// file's JSON (null when it could not be read).
+nlohmann::json ReadCalibrationFile(const std::string& name, const std::string& source_name, CalibrationConfig& cal,
+                                   Problems& p) {
+  std::filesystem::path file(name);
+  if (file.is_relative()) file = std::filesystem::path(source_name).parent_path() / file;
+  nlohmann::json j;
+  if (Status s = ReadJsonFile(file.string(), j); !s.ok()) {
+    p.Add("$.calibration", s.message());
+    return nullptr;
+  }
+  Problems inner;
+  JsonReader r(j, "$", inner);
+  ReadCalibration(r, cal, inner);
+  r.Finish();
+  for (const std::string& item : inner.items) p.Add("$.calibration", file.string() + ": " + item);
+  return j;
+}
+
 }  // namespace
 
 const CalibrationConfig::Laser* CalibrationConfig::FindLaser(const std::string& line) const {
@@ -348,34 +402,13 @@ Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string
     c.button.long_press_ms = r.Number("long_press_ms", c.button.long_press_ms, 1, 60000);
   });
   c.status_led_line = root.String("status_led_line", c.status_led_line);
-  root.Object("calibration", [&](JsonReader& r) {
-    r.Object("camera", [&](JsonReader& cr) {
-      cr.Object("intrinsics", [&](JsonReader& kr) { ReadIntrinsics(kr, c.calibration.camera); }, true);
-      ReadPose(cr, "cam_from_table", c.calibration.cam_from_table, p, true);
-    }, true);
-    r.Object("scanner", [&](JsonReader& sr) {
-      sr.Object("intrinsics", [&](JsonReader& kr) { ReadIntrinsics(kr, c.calibration.scanner); }, true);
-      ReadPose(sr, "scanner_from_table", c.calibration.scanner_from_table, p, true);
-    }, true);
-    r.ObjectArray("lasers", [&](JsonReader& lr, std::size_t) {
-      CalibrationConfig::Laser l;
-      l.line = lr.String("line", l.line, true);
-      l.plane_cam = lr.Numbers("plane_cam", l.plane_cam, 4, true);
-      const std::vector<double>& n = l.plane_cam;
-      if (n.size() == 4 && n[0] * n[0] + n[1] * n[1] + n[2] * n[2] < 1e-12)
-        lr.Fail("plane_cam", "the plane normal [nx, ny, nz] must not be zero");
-      c.calibration.lasers.push_back(l);
-    });
-    r.ObjectArray("lights", [&](JsonReader& lr, std::size_t) {
-      CalibrationConfig::Light l;
-      l.id = static_cast<int>(lr.Integer("id", l.id, 0, 63, true));
-      const std::vector<double> pos = lr.Numbers("position_table", {}, 3, true);
-      if (pos.size() == 3) l.position_table = Vec3(pos[0], pos[1], pos[2]);
-      // A light farther than this is no point light of a turntable rig: a unit slip (mm?).
-      if (l.position_table.norm() > 100) lr.Fail("position_table", "is more than 100 m from the table (metres expected)");
-      c.calibration.lights.push_back(l);
-    });
-  }, true);
+  nlohmann::json calibration_file;
+  if (j.contains("calibration") && j["calibration"].is_string()) {
+    calibration_file = ReadCalibrationFile(j["calibration"].get<std::string>(), source_name, c.calibration, p);
+    root.Raw("calibration");
+  } else {
+    root.Object("calibration", [&](JsonReader& r) { ReadCalibration(r, c.calibration, p); }, true);
+  }
   root.ObjectMap("profiles", [&](const std::string& name, JsonReader& r) {
     ProfileConfig prof;
     r.ObjectArray("passes", [&](JsonReader& pr, std::size_t) {
@@ -403,6 +436,8 @@ Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string
   }
   ER_RETURN_IF_ERROR(p.ToStatus(source_name));
   c.source = j;
+  // The recorded rig-config stands alone: the file's calibration in place of its name.
+  if (!calibration_file.is_null()) c.source["calibration"] = calibration_file;
   out = std::move(c);
   return Status::Ok();
 }

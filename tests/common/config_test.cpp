@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "common/json_reader.h"
@@ -139,6 +140,74 @@ TEST(RigConfig, CalibrationSizeMustMatchCamera) {
   auto j = SimJson();
   j["camera"]["width"] = 1280;
   EXPECT_NE(Problems(j).find("$.calibration.camera: size differs"), std::string::npos);
+}
+
+// A rig-config whose calibration is a file name, both written into a fresh folder.
+struct CalibrationFileRig {
+  std::string dir, rig, cal;
+  explicit CalibrationFileRig(const std::string& name, const nlohmann::json& calibration) {
+    dir = ::testing::TempDir() + "/calfile-" + name;
+    std::filesystem::create_directories(dir + "/cal");
+    rig = dir + "/rig.json";
+    cal = dir + "/cal/sweep.json";
+    nlohmann::json j = SimJson();
+    j["calibration"] = "cal/sweep.json";
+    std::ofstream(rig) << j.dump(1);
+    if (!calibration.is_null()) std::ofstream(cal) << calibration.dump(1);
+  }
+};
+
+// What etex calibrate writes: the inline section plus residuals and provenance.
+nlohmann::json SweepFile() {
+  nlohmann::json cal = SimJson()["calibration"];
+  cal["camera"]["intrinsics"]["fx"] = 905.5;
+  cal["residuals"] = {{"rms_px", 0.1}, {"views", nlohmann::json::array()}};
+  cal["provenance"] = {{"method", "sweep"}};
+  return cal;
+}
+
+TEST(RigConfig, CalibrationFromAFileRelativeToTheRigConfig) {
+  const CalibrationFileRig r("good", SweepFile());
+  RigConfig c;
+  const Status s = LoadRigConfig(r.rig, c);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_DOUBLE_EQ(c.calibration.camera.fx, 905.5);
+  EXPECT_EQ(c.calibration.lasers.size(), 2u);
+  // What a capture records stands alone: the file's content in place of its name.
+  ASSERT_TRUE(c.source["calibration"].is_object());
+  EXPECT_DOUBLE_EQ(c.source["calibration"]["camera"]["intrinsics"]["fx"].get<double>(), 905.5);
+  EXPECT_DOUBLE_EQ(c.calibration.ToJson()["camera"]["intrinsics"]["fx"].get<double>(), 905.5);
+}
+
+TEST(RigConfig, MissingCalibrationFileIsNamed) {
+  const CalibrationFileRig r("missing", nullptr);
+  RigConfig c;
+  const Status s = LoadRigConfig(r.rig, c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("$.calibration"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find(r.cal), std::string::npos) << s.message();
+}
+
+TEST(RigConfig, BadFieldInsideTheCalibrationFileNamesFileAndPath) {
+  nlohmann::json cal = SweepFile();
+  cal["camera"]["intrinsics"]["fx"] = -3;
+  cal["lasers"][1]["plane_cam"] = {0, 0, 0, 1};
+  const CalibrationFileRig r("bad", cal);
+  RigConfig c;
+  const Status s = LoadRigConfig(r.rig, c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(r.cal + ": $.camera.intrinsics.fx"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find(r.cal + ": $.lasers[1].plane_cam"), std::string::npos) << s.message();
+}
+
+TEST(RigConfig, CalibrationFileRejectsUnknownKeys) {
+  nlohmann::json cal = SweepFile();
+  cal["provenanse"] = nlohmann::json::object();
+  const CalibrationFileRig r("unknown", cal);
+  RigConfig c;
+  const Status s = LoadRigConfig(r.rig, c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(r.cal + ": $.provenanse"), std::string::npos) << s.message();
 }
 
 }  // namespace
