@@ -75,7 +75,7 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<CalibrationView>& views, 
   std::vector<cv::Mat> rvecs, tvecs;
   IntrinsicsResult r;
   r.rms_px = cv::calibrateCamera(object, image, cv::Size(width, height), K, dist, rvecs, tvecs, std_intr, std_extr,
-                                 per_view, 0,
+                                 per_view, o.fix_k3 ? cv::CALIB_FIX_K3 : 0,
                                  cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
   Intrinsics& k = r.camera;
   k.width = width;

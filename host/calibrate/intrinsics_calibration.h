@@ -24,6 +24,9 @@ struct IntrinsicsOptions {
   // separate the focal length from the distance.
   double min_tilt_spread_deg = 10.0;
   double max_focal_rel_std = 0.005;  // std dev of fx (and fy) over fx beyond this: refused
+  // k3 held at 0: where the corners cover only the middle of the image, a free k3 bends the
+  // lens wildly outside it (the rig sweep's board turns in the middle of the image).
+  bool fix_k3 = false;
   int coverage_cols = 16;       // the coverage grid over the image
   int coverage_rows = 12;
   Status Check() const;

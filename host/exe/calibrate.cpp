@@ -109,6 +109,7 @@ int RunCalibrate(int argc, char** argv) {
   app.add_option("--max-focal-std", o.max_focal_rel_std, "largest std dev of fx, fy as a share of fx (0.005: 0.5 %)")
       ->check(Positive())
       ->capture_default_str();
+  app.add_flag("--fix-k3", o.fix_k3, "hold the distortion's k3 at 0 (corners only in the image's middle)");
   app.add_flag("--json", json, "print calibration.json on stdout instead of the summary");
   if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
   if (!print_board.empty()) {
