@@ -108,7 +108,10 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
   SweepCalibration c;
   c.board = b;
   c.dataset = d.dir;
-  const std::vector<const FrameTag*> frames = d.Frames(Pass::kCalibration);
+  // In capture order: FitTableAxis takes the first stop's tilt as the first placement, the one
+  // table_offset_mm describes (Frames() orders by step, which mixes the tilts).
+  std::vector<const FrameTag*> frames = d.Frames(Pass::kCalibration);
+  std::sort(frames.begin(), frames.end(), [](const FrameTag* a, const FrameTag* b) { return a->seq < b->seq; });
   c.frames = static_cast<int>(frames.size());
   if (frames.empty()) throw Error(d.dir + ": the capture has no calibration pass (profile calibrate)");
 

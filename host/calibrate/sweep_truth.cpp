@@ -77,6 +77,8 @@ nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c) {
   const Vec3 hit = oe + ze * ((ot - oe).dot(zt) / ze.dot(zt));
   out["axis"] = {{"direction_deg", AngleDeg(zt, ze)},
                  {"position_mm", (hit - ot).norm() * 1e3},
+                 // Of that, the part along the line of sight to the true origin (pose depth errors).
+                 {"position_along_sight_mm", (hit - ot).dot(ot.normalized()) * 1e3},
                  {"origin_height_mm", (oe - ot).dot(zt) * 1e3}};
   nlohmann::json lasers = nlohmann::json::object();
   const nlohmann::json& rig = d.rig_config;

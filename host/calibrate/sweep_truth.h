@@ -23,7 +23,7 @@ LensError CompareLenses(const Intrinsics& truth, const Intrinsics& est, int cols
 
 // Null when the capture holds no simulator truth; otherwise
 // {intrinsics: {fx_rel, fy_rel, cx_px, cy_px, lens_median_px, lens_p95_px}, axis: {direction_deg,
-//  position_mm, origin_height_mm}, lasers: {line: {normal_deg, offset_mm}}}.
+//  position_mm, position_along_sight_mm, origin_height_mm}, lasers: {line: {normal_deg, offset_mm}}}.
 nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c);
 
 }  // namespace er

@@ -107,6 +107,8 @@ TEST(SweepDataset, RecoversTheSimulatedRig) {
   // Measured 0.033 deg and 0.15 mm; the full 37-stop capture gives 0.023 deg and 0.31 mm.
   EXPECT_LE(t["axis"]["direction_deg"].get<double>(), 0.05);
   EXPECT_LE(t["axis"]["position_mm"].get<double>(), 0.5);
+  // The origin on the table surface, through the board file's table_offset_mm of the first tilt.
+  EXPECT_LE(std::abs(t["axis"]["origin_height_mm"].get<double>()), 0.2);
   ASSERT_EQ(c.lasers.size(), 2u);
   ASSERT_EQ(t["lasers"].size(), 2u);
   for (const auto& [line, f] : t["lasers"].items()) {
