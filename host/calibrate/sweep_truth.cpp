@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/SVD>
@@ -50,7 +51,7 @@ LensError CompareLenses(const Intrinsics& truth, const Intrinsics& est, int cols
   std::vector<double> err;
   for (std::size_t i = 0; i < a.size(); ++i) err.push_back((est.Project(R * a[i]) - px[i]).norm());
   std::sort(err.begin(), err.end());
-  return {err[err.size() / 2], err[static_cast<std::size_t>(0.95 * (err.size() - 1))]};
+  return {err[err.size() / 2], err[static_cast<std::size_t>(0.95 * (err.size() - 1))], R};
 }
 
 nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c) {
@@ -72,14 +73,27 @@ nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c) {
                        {"cx_px", e.cx - k.cx},              {"cy_px", e.cy - k.cy},
                        {"lens_median_px", lens.median_px},  {"lens_p95_px", lens.p95_px}};
   // The axis: direction, and where the estimated axis meets the true table surface.
-  const Vec3 zt = cam_from_table.linear().col(2), ot = cam_from_table.translation();
   const Vec3 ze = c.axis.cam_from_table.linear().col(2), oe = c.axis.cam_from_table.translation();
-  const Vec3 hit = oe + ze * ((ot - oe).dot(zt) / ze.dot(zt));
-  out["axis"] = {{"direction_deg", AngleDeg(zt, ze)},
-                 {"position_mm", (hit - ot).norm() * 1e3},
+  auto axis_figures = [&](const Pose3& truth_pose) {
+    const Vec3 zt = truth_pose.linear().col(2), ot = truth_pose.translation();
+    const Vec3 hit = oe + ze * ((ot - oe).dot(zt) / ze.dot(zt));
+    return std::make_tuple(AngleDeg(zt, ze), (hit - ot).norm() * 1e3, (hit - ot).dot(ot.normalized()) * 1e3,
+                           (oe - ot).dot(zt) * 1e3);
+  };
+  Pose3 turned = cam_from_table;
+  turned.linear() = lens.est_from_true * cam_from_table.linear();
+  turned.translation() = lens.est_from_true * cam_from_table.translation();
+  const auto [dir, pos, sight, height] = axis_figures(turned);
+  const auto [dir_raw, pos_raw, sight_raw, height_raw] = axis_figures(cam_from_table);
+  (void)sight_raw;
+  (void)height_raw;
+  out["axis"] = {{"direction_deg", dir},
+                 {"position_mm", pos},
                  // Of that, the part along the line of sight to the true origin (pose depth errors).
-                 {"position_along_sight_mm", (hit - ot).dot(ot.normalized()) * 1e3},
-                 {"origin_height_mm", (oe - ot).dot(zt) * 1e3}};
+                 {"position_along_sight_mm", sight},
+                 {"origin_height_mm", height},
+                 {"direction_raw_deg", dir_raw},
+                 {"position_raw_mm", pos_raw}};
   nlohmann::json lasers = nlohmann::json::object();
   const nlohmann::json& rig = d.rig_config;
   if (rig.contains("sim") && rig["sim"].contains("lasers")) {
@@ -95,7 +109,10 @@ nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c) {
         n = -n;
         dd = -dd;
       }
-      lasers[line] = {{"normal_deg", AngleDeg(n, fit->plane.normal)}, {"offset_mm", (fit->plane.d - dd) * 1e3}};
+      // A turn about the camera centre keeps the plane's distance from it.
+      lasers[line] = {{"normal_deg", AngleDeg(lens.est_from_true * n, fit->plane.normal)},
+                      {"offset_mm", (fit->plane.d - dd) * 1e3},
+                      {"normal_raw_deg", AngleDeg(n, fit->plane.normal)}};
     }
   }
   out["lasers"] = lasers;

@@ -14,6 +14,7 @@ namespace er {
 
 struct LensError {
   double median_px = 0, p95_px = 0;
+  Mat3 est_from_true = Mat3::Identity();  // the camera rotation the comparison allowed
 };
 
 // Over a (cols + 1) x (rows + 1) grid of the whole image: each grid pixel's true ray through the
@@ -21,9 +22,14 @@ struct LensError {
 // trade against a small turn of the camera, which no image can tell apart).
 LensError CompareLenses(const Intrinsics& truth, const Intrinsics& est, int cols = 32, int rows = 24);
 
+// The rig's figures are taken in the estimate's camera frame: the truth turned by the lens
+// comparison's rotation (a principal point 0.4 px off is a 0.03 deg turn of the whole camera
+// frame, 0.3 mm across the line of sight at the table; every pixel stays where it was). The
+// figures without that turn are given too (*_raw).
 // Null when the capture holds no simulator truth; otherwise
 // {intrinsics: {fx_rel, fy_rel, cx_px, cy_px, lens_median_px, lens_p95_px}, axis: {direction_deg,
-//  position_mm, position_along_sight_mm, origin_height_mm}, lasers: {line: {normal_deg, offset_mm}}}.
+//  position_mm, position_along_sight_mm, origin_height_mm, direction_raw_deg, position_raw_mm},
+//  lasers: {line: {normal_deg, offset_mm, normal_raw_deg}}}.
 nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c);
 
 }  // namespace er

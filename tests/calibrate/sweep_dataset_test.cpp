@@ -104,7 +104,8 @@ TEST(SweepDataset, RecoversTheSimulatedRig) {
   EXPECT_LE(t["intrinsics"]["lens_median_px"].get<double>(), 0.1);
   EXPECT_LE(t["intrinsics"]["lens_p95_px"].get<double>(), 0.3);
   EXPECT_GE(c.intrinsics.coverage, 0.8);
-  // Measured 0.033 deg and 0.15 mm; the full 37-stop capture gives 0.023 deg and 0.31 mm.
+  // Measured 0.034 deg and 0.17 mm (in the estimate's camera frame, sweep_truth.h); the full
+  // 37-stop capture gives 0.020 deg and 0.04 mm.
   EXPECT_LE(t["axis"]["direction_deg"].get<double>(), 0.05);
   EXPECT_LE(t["axis"]["position_mm"].get<double>(), 0.5);
   // The origin on the table surface, through the board file's table_offset_mm of the first tilt.
