@@ -1,6 +1,7 @@
 #include "host/calibrate/calibrate_sweep.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -201,10 +202,15 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
   if (lines.empty()) spdlog::warn("calibrate: the rig-config names no laser; no laser plane");
   c.scanner = ScannerGrid(c.intrinsics.camera, d.rig_config);
 
-  // The picture: the corners' residuals, and the stripes over a middle view of the first tilt.
+  // The picture: the corners' residuals, and the stripes over one view.
   c.picture = ResidualPicture(greys, views, c.intrinsics);
   if (!c.lasers.empty()) {
-    const std::size_t mid = views.size() / 2;
+    // The first tilt's view nearest table angle 0: the board faces the camera and both stripes cross it.
+    std::size_t mid = 0;
+    for (std::size_t v = 0; v < views.size(); ++v)
+      if (view_tags[v]->board_tilt == view_tags[0]->board_tilt &&
+          std::abs(view_tags[v]->commanded_angle_deg) < std::abs(view_tags[mid]->commanded_angle_deg))
+        mid = v;
     const cv::Mat stripes = StripePicture(ReadFrame(d, *view_tags[mid], cv::IMREAD_COLOR), c.intrinsics.camera,
                                           c.intrinsics.cam_from_board[mid], b, c.lasers);
     cv::Mat tile;

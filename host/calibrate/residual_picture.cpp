@@ -18,9 +18,15 @@ cv::Mat ResidualPicture(const std::vector<cv::Mat>& images, const std::vector<Ca
   // The worst view first (what to look at), then views spread over the set.
   const std::size_t worst = static_cast<std::size_t>(
       std::max_element(r.view_rms_px.begin(), r.view_rms_px.end()) - r.view_rms_px.begin());
+  std::vector<std::size_t> chosen{worst};
+  for (int t = 1; t < n; ++t) {
+    std::size_t v = n == 2 ? (worst == 0 ? images.size() - 1 : 0) : static_cast<std::size_t>(t - 1) * (images.size() - 1) / (n - 2);
+    // Each view once: step past the ones already shown.
+    while (std::find(chosen.begin(), chosen.end(), v) != chosen.end()) v = (v + 1) % images.size();
+    chosen.push_back(v);
+  }
   for (int t = 0; t < n; ++t) {
-    std::size_t v = worst;
-    if (t > 0) v = n == 2 ? (worst == 0 ? images.size() - 1 : 0) : static_cast<std::size_t>(t - 1) * (images.size() - 1) / (n - 2);
+    const std::size_t v = chosen[static_cast<std::size_t>(t)];
     cv::Mat bgr, small;
     if (images[v].channels() == 1) cv::cvtColor(images[v], bgr, cv::COLOR_GRAY2BGR); else bgr = images[v];
     cv::resize(bgr, small, tile, 0, 0, cv::INTER_AREA);
