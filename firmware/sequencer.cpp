@@ -271,10 +271,13 @@ Status Sequencer::RangePass(const PassConfig& pass, SessionRecorder& rec) {
       tag.height = cap.scan.rows;
       ER_RETURN_IF_ERROR(rec.AddFrame(tag, RangeScanPlyBytes(cap.scan)));
       if (on_frame_) on_frame_(tag);
-      if (cap.scan.ValidCount() > 0) continue;
+      // A stray peak or two (a glint, a moving edge) is no stripe: such a profile counts as empty.
+      constexpr std::size_t kMinStripePoints = 3;
+      const std::size_t points = cap.scan.ValidCount();
+      if (points >= kMinStripePoints) continue;
       const int empty = ++empty_stops[cap.laser];
-      L()->warn("range stop {} ({} deg): laser {} lit nothing (a range frame of 0 points)", i,
-                angle, cap.laser);
+      L()->warn("range stop {} ({} deg): laser {} lit nothing (a range frame of {} points)", i,
+                angle, cap.laser, points);
       // Most stops empty: the laser is not where the rig thinks it is.
       if (2 * empty > pass.count)
         return {Code::kFault, "range pass: laser " + cap.laser + " lit nothing at " +
