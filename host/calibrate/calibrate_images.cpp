@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
 
-#include "common/atomic_file.h"
+#include "host/calibrate/calibration_files.h"
 #include "common/geometry.h"
 #include "host/calibrate/residual_picture.h"
 
@@ -79,16 +79,7 @@ nlohmann::json ImagesCalibration::ToJson() const {
 }
 
 std::string WriteImagesCalibration(const std::string& path, const ImagesCalibration& c) {
-  std::string stem = path;
-  if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
-  const std::string png = stem + "-residuals.png";
-  std::vector<std::uint8_t> bytes;
-  if (!c.picture.empty() && !cv::imencode(".png", c.picture, bytes)) throw Error("cannot encode " + png, Code::kIo);
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) ThrowIfError(MakeDirs(parent.string()));
-  if (!bytes.empty()) ThrowIfError(WriteFileAtomic(png, bytes));
-  ThrowIfError(WriteFileAtomic(path, c.ToJson().dump(2) + "\n"));
-  return png;
+  return WriteCalibrationFiles(path, c.ToJson(), c.picture);
 }
 
 }  // namespace er

@@ -13,6 +13,7 @@
 #include "common/board_spec.h"
 #include "common/geometry.h"
 #include "host/calibrate/calibrate_images.h"
+#include "host/calibrate/sweep_truth.h"
 #include "synthetic_views.h"
 
 namespace er {
@@ -58,39 +59,6 @@ const test::SyntheticSet& Varied() {
   return s;
 }
 
-struct LensError {
-  double median = 0, p95 = 0;
-};
-
-// The lens as a whole: over a grid of the whole image, each true pixel's true ray through the
-// estimate, after the camera-frame rotation that best maps the true rays onto the estimate's
-// (cx, cy trade against a small turn of the camera, which no image can tell apart).
-LensError CompareLenses(const Intrinsics& truth, const Intrinsics& est) {
-  std::vector<Vec3> a, b;
-  std::vector<Eigen::Vector2d> px;
-  for (int j = 0; j <= 24; ++j) {
-    for (int i = 0; i <= 32; ++i) {
-      const double u = i * truth.width / 32.0, v = j * truth.height / 24.0;
-      px.emplace_back(u, v);
-      a.push_back(truth.Unproject(u, v).normalized());
-      b.push_back(est.Unproject(u, v).normalized());
-    }
-  }
-  Mat3 H = Mat3::Zero();
-  for (std::size_t i = 0; i < a.size(); ++i) H += b[i] * a[i].transpose();
-  Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 R = svd.matrixU() * svd.matrixV().transpose();  // R * a ~ b
-  if (R.determinant() < 0) {
-    Mat3 U = svd.matrixU();
-    U.col(2) *= -1;
-    R = U * svd.matrixV().transpose();
-  }
-  std::vector<double> err;
-  for (std::size_t i = 0; i < a.size(); ++i) err.push_back((est.Project(R * a[i]) - px[i]).norm());
-  std::sort(err.begin(), err.end());
-  return {err[err.size() / 2], err[static_cast<std::size_t>(0.95 * (err.size() - 1))]};
-}
-
 TEST(CalibrateImages, RecoversTheTrueLens) {
   TempDir dir;
   test::WriteViews(Varied(), dir.path);
@@ -109,12 +77,12 @@ TEST(CalibrateImages, RecoversTheTrueLens) {
   EXPECT_LE(c.intrinsics.rms_px, 0.25);
   EXPECT_GE(c.intrinsics.coverage, 0.80);
   const LensError le = CompareLenses(t, e);
-  EXPECT_LE(le.median, 0.1);
-  EXPECT_LE(le.p95, 0.3);
+  EXPECT_LE(le.median_px, 0.1);
+  EXPECT_LE(le.p95_px, 0.3);
   std::printf("fx %.3f (%.3f) fy %.3f (%.3f) cx %.3f (%.3f) cy %.3f (%.3f) k1 %.4f k2 %.4f k3 %.4f rms %.4f px "
               "coverage %.3f tilt spread %.1f deg; lens error median %.4f p95 %.4f px; std fx %.3f cx %.3f cy %.3f\n",
               e.fx, t.fx, e.fy, t.fy, e.cx, t.cx, e.cy, t.cy, e.k1, e.k2, e.k3, c.intrinsics.rms_px,
-              c.intrinsics.coverage, c.intrinsics.tilt_spread_deg, le.median, le.p95, c.intrinsics.std_dev[0], c.intrinsics.std_dev[2], c.intrinsics.std_dev[3]);
+              c.intrinsics.coverage, c.intrinsics.tilt_spread_deg, le.median_px, le.p95_px, c.intrinsics.std_dev[0], c.intrinsics.std_dev[2], c.intrinsics.std_dev[3]);
   // The per-view errors and standard deviations are there, one per view and intrinsic.
   const nlohmann::json j = c.ToJson();
   EXPECT_EQ(j["residuals"]["views"].size(), 20u);
