@@ -112,8 +112,11 @@ class LineLaserSimTest : public ::testing::Test {
         if (prev_t > 0 && (sd > 0) != (prev_s > 0) && std::fabs(t - prev_t) < 0.003) {
           const Eigen::Vector3f c = prev_p + static_cast<float>(prev_s / (prev_s - sd)) * (p - prev_p);
           const Eigen::Vector3f to = source - c;
+          // A cast shadow: the occluder lies more than 2 mm from the crossing. Nearer is the
+          // terminator, where the sheet grazes the surface and renderer and test may round
+          // either way.
           const bool occluded =
-              caster_->Occluded(c + 1e-4f * to.normalized(), to.normalized(), 0, to.norm());
+              caster_->Occluded(c + 2e-3f * to.normalized(), to.normalized(), 0, to.norm() - 2e-3f);
           if (occluded == shadowed) rows[v].push_back(u - 0.5 + prev_s / (prev_s - sd));
         }
         prev_t = t, prev_s = sd, prev_p = p;
@@ -149,11 +152,18 @@ class LineLaserSimTest : public ::testing::Test {
       const Eigen::Vector3f normal = (world_from_table.linear() * laser.normal_table).cast<float>();
       const std::vector<std::vector<double>> shadow =
           ShadowCrossings(truth, world_from_cam, source, normal, -normal.dot(source));
+      const std::vector<std::vector<double>> lit =
+          ShadowCrossings(truth, world_from_cam, source, normal, -normal.dot(source), false);
       const Intrinsics& k = *config_.sim.true_camera;
       for (std::size_t v = 0; v < shadow.size(); ++v) {
         st.shadow_crossings += static_cast<int>(shadow[v].size());
         if (!cap.scan.valid[v]) continue;
         const double u = k.Project(cam_from_scanner * cap.scan.points[v].cast<double>()).x();
+        // A point within 2 px of a lit crossing of the same row is that crossing's (a shadow's
+        // edge), not a stripe drawn into the shadow.
+        bool near_lit = false;
+        for (double lu : lit[v]) near_lit |= std::fabs(lu - u) < 2.0;
+        if (near_lit) continue;
         for (double su : shadow[v])
           if (std::fabs(su - u) < 2.0) ++st.shadow_crossings_with_point;
       }
@@ -231,8 +241,7 @@ TEST_F(LineLaserSimTest, ProfilesLieOnTheTrueSurfaceForBothLasers) {
     // A point lit where the laser cannot reach would be a stripe drawn through the object.
     EXPECT_LE(st.shadowed, st.points / 200) << line;
     // The object casts the laser's shadow on itself and the table: where the plane crosses
-    // shadowed surface, the profile has no point (but for a few at a shadow's edge, where a lit
-    // crossing lies within the 2 px).
+    // shadowed surface, the profile has no point that no lit crossing explains.
     EXPECT_GE(st.shadow_crossings, 20) << line;
     EXPECT_LE(st.shadow_crossings_with_point, st.shadow_crossings / 10) << line;
   }

@@ -90,6 +90,7 @@ TEST(RangePassTest, ProfileFrameKeepsPointsIntensityAngleAndLaser) {
   LaserProfile p;
   p.points_cam = {{0.01, -0.02, 0.6}, {0.011, -0.019, 0.61}};
   p.intensity = {0.25f, 0.75f};
+  p.angle_deg = 12.5;
   const ImportedScan s = ProfileFrame(p, "laser_right", 480);
   WriteRangeDataset(tmp.path() + "/d", "p", {s}, {{"format", "test"}});
   const Dataset d = Open(tmp.path() + "/d");
