@@ -13,6 +13,7 @@
 #include "common/clock.h"
 #include "common/geometry.h"
 #include "common/rig_config.h"
+#include "common/stripe_peak.h"
 #include "hal/camera.h"
 #include "hal/digital_line.h"
 #include "hal/range_scanner.h"
@@ -41,11 +42,6 @@ struct LineLaserOptions {
   Status Check() const;
 };
 
-// The sub-pixel peak of `n` values spaced `stride` apart: the centre of mass of (value -
-// threshold / 2) over the window around the maximum, in sample units (0 = first sample's
-// centre). False when the maximum is under the threshold.
-bool FindStripePeak(const float* values, int n, int stride, double threshold, int window,
-                    double& pos, double& peak);
 // max over channels of (on - off), clamped at 0, one float per pixel; RGB24, BGR24 or YUYV (Y).
 Status StripeDifference(const CameraFrame& on, const CameraFrame& off, std::vector<float>& diff);
 // The point (camera frame) where the ray through pixel (u, v) meets the plane; false when the

@@ -6,22 +6,6 @@
 
 namespace er {
 
-bool StripePeak(const float* values, int n, int stride, double threshold, int window, double& pos) {
-  int best = 0;
-  for (int i = 1; i < n; ++i)
-    if (values[i * stride] > values[best * stride]) best = i;
-  if (values[best * stride] < threshold) return false;
-  double sw = 0, swx = 0;
-  for (int i = std::max(0, best - window); i <= std::min(n - 1, best + window); ++i) {
-    const double w = values[i * stride] - threshold / 2;
-    if (w <= 0) continue;
-    sw += w;
-    swx += w * i;
-  }
-  pos = swx / sw;
-  return true;
-}
-
 std::vector<Vec3> StripePointsOnBoard(const cv::Mat& on, const cv::Mat& off, const Intrinsics& k,
                                       const Pose3& cam_from_board, const BoardSpec& b, const StripeOptions& o) {
   // max over channels of (on - off), clamped at 0 (saturating subtraction).
@@ -42,7 +26,8 @@ std::vector<Vec3> StripePointsOnBoard(const cv::Mat& on, const cv::Mat& off, con
     const float* start = o.vertical ? f.ptr<float>(l) : f.ptr<float>(0) + l;
     const int stride = o.vertical ? 1 : static_cast<int>(f.step1());
     double pos;
-    if (!StripePeak(start, len, stride, o.threshold, o.window, pos)) continue;
+    double peak = 0;
+    if (!FindStripePeak(start, len, stride, o.threshold, o.window, pos, peak)) continue;
     // Sample i's centre is at i + 0.5 (common/camera_model.h).
     const double u = o.vertical ? pos + 0.5 : l + 0.5, v = o.vertical ? l + 0.5 : pos + 0.5;
     const Vec3 ray = k.Unproject(u, v);

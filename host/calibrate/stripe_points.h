@@ -2,10 +2,7 @@
 // The laser stripe on the board at one sweep stop: the sub-pixel peak of (laser on - laser off)
 // along every image row (a vertical stripe) or column (a horizontal one), each peak's ray
 // intersected with the board's plane, kept when it lands on the board.
-//
-// The peak is hal/drivers/line_laser_scanner.h's FindStripePeak definition (centre of mass of
-// value - threshold / 2 over the window around the maximum), written again here because host
-// stages do not link the HAL.
+// The peak is the line-laser scanner's own (common/stripe_peak.h).
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -13,6 +10,7 @@
 #include "common/board_spec.h"
 #include "common/camera_model.h"
 #include "common/geometry.h"
+#include "common/stripe_peak.h"
 
 namespace er {
 
@@ -22,10 +20,6 @@ struct StripeOptions {
   int window = 3;               // pixels either side of the maximum in the centre of mass
   double board_margin_mm = 0.0; // keep points this far inside the board's edge (0: the whole board)
 };
-
-// The peak of n values `stride` apart, in sample units (0 = first sample's centre); false when
-// the maximum is under the threshold.
-bool StripePeak(const float* values, int n, int stride, double threshold, int window, double& pos);
 
 // `on`, `off`: 8-bit, 1 or 3 channels, the same size as `k`. Points in the camera frame.
 std::vector<Vec3> StripePointsOnBoard(const cv::Mat& on, const cv::Mat& off, const Intrinsics& k,

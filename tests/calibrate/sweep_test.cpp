@@ -255,11 +255,11 @@ TEST(StripePoints, LandOnTheLaserPlaneAndFitIt) {
 
 TEST(StripePoints, PeakIsTheCentreOfMass) {
   const float v[7] = {0, 0, 10, 40, 30, 0, 0};
-  double pos;
-  ASSERT_TRUE(StripePeak(v, 7, 1, 20, 3, pos));
+  double pos, peak;
+  ASSERT_TRUE(FindStripePeak(v, 7, 1, 20, 3, pos, peak));
   // weights value - 10: 0, 30, 20 at 2, 3, 4
   EXPECT_NEAR(pos, (30 * 3 + 20 * 4) / 50.0, 1e-12);
-  EXPECT_FALSE(StripePeak(v, 7, 1, 50, 3, pos));
+  EXPECT_FALSE(FindStripePeak(v, 7, 1, 50, 3, pos, peak));
 }
 
 }  // namespace
