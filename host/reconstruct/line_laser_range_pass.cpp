@@ -47,6 +47,13 @@ class LineLaserPass final : public RangePassKind {
     out.report["world"] = "table";
     out.report["profiles"] = profiles.size();
     out.report["cloud_points"] = out.result.scan_points.empty() ? 0 : out.result.scan_points[0];
+    nlohmann::json agree = nlohmann::json::array();
+    for (const LaserPairAgreement& a : out.result.laser_agreement)
+      agree.push_back({{"lasers", {lasers[a.laser_a], lasers[a.laser_b]}},
+                       {"points", a.points},
+                       {"median_mm", a.median * 1e3},
+                       {"p95_mm", a.p95 * 1e3}});
+    out.report["lasers_agree"] = agree;
     return out;
   }
 };

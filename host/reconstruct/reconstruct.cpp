@@ -12,6 +12,8 @@ namespace er {
 Status ReconstructOptions::Check() const {
   ER_RETURN_IF_ERROR(scan.Check().Prefixed("scan"));
   ER_RETURN_IF_ERROR(profile.Check().Prefixed("profile"));
+  ER_RETURN_IF_ERROR(agreement.Check());
+  if (!(agreement_warn > 0.0)) return {Code::kInvalidArgument, "agreement_warn must be > 0"};
   ER_RETURN_IF_ERROR(registration.Check().Prefixed("registration"));
   ER_RETURN_IF_ERROR(surface.Check().Prefixed("surface"));
   return Status::Ok();

@@ -9,6 +9,7 @@
 #include "common/mesh.h"
 #include "common/range_scan.h"
 #include "common/status.h"
+#include "host/reconstruct/laser_agreement.h"
 #include "host/reconstruct/laser_profile.h"
 #include "host/reconstruct/profile_cloud.h"
 #include "host/reconstruct/register_scans.h"
@@ -22,6 +23,10 @@ struct ReconstructOptions {
   ScanCloudOptions scan;
   // Line-laser profiles: outliers, table, normals (grids use `scan` and `registration`).
   ProfileCloudOptions profile;
+  // Line-laser profiles: how far apart the lasers' copies of the surface lie, and above what
+  // median distance that is a warning (metres): a calibration that needs redoing.
+  LaserAgreementOptions agreement;
+  double agreement_warn = 0.0005;
   // Angle prior, pairwise ICP, pose graph.
   RegistrationOptions registration;
   // Poisson, trim, decimation, attributes.
@@ -41,6 +46,8 @@ struct ReconstructResult {
   SurfaceReport surface;
   std::vector<std::size_t> scan_points;  // per scan, points kept after filtering
   double scan_seconds = 0.0;             // per-scan step, all scans
+  // Line-laser profiles only: every pair of lasers, where both light the same surface.
+  std::vector<LaserPairAgreement> laser_agreement;
   double seconds = 0.0;                  // whole stage (without reading files)
 };
 

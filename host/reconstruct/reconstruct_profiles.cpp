@@ -28,6 +28,19 @@ ReconstructResult ReconstructProfiles(const std::vector<LaserProfile>& profiles,
             profiles.size(), pc.profile_points, pc.cloud.points.size(), pc.dropped_table,
             pc.dropped_outliers, pc.dropped_grazing);
   ReconstructResult out;
+  out.laser_agreement = MeasureLaserAgreement(profiles, cam_from_table, o.agreement);
+  for (const LaserPairAgreement& a : out.laser_agreement) {
+    if (a.points == 0) {
+      log->warn("lasers {} and {}: no surface both light, their agreement is not measured", a.laser_a, a.laser_b);
+      continue;
+    }
+    log->info("lasers {} and {} agree: median {:.3f} mm, p95 {:.3f} mm over {} points", a.laser_a, a.laser_b,
+              a.median * 1e3, a.p95 * 1e3, a.points);
+    if (a.median > o.agreement_warn)
+      log->warn("lasers {} and {} lie {:.2f} mm apart (median) where both light the surface: the calibration "
+                "(its laser planes or cam_from_table) is off; run etex calibrate on a calibration pass",
+                a.laser_a, a.laser_b, a.median * 1e3);
+  }
   out.scan_points = {pc.cloud.points.size()};
   out.scan_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   SurfaceOptions surface = LineLaserSurfaceOptions(o.surface);

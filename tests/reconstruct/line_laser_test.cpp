@@ -212,5 +212,30 @@ TEST(LineLaserTest, MeshFrom400StopsAndTwoLasersAgainstTheTruth) {
   EXPECT_GE(f.all.truth_covered, 0.79);
 }
 
+TEST(LineLaserTest, TheTwoLasersAgreeOnACalibratedRigAndNotOnAMiscalibratedOne) {
+  const test::SimRig& sim = test::GetSimRig();
+  REQUIRE_SCENE(sim);
+  const LaserRig& rig = GetLaserRig(sim);
+  test::ProfileSimOptions po;
+  po.stops = 200;
+  po.step_deg = 1.8;
+  const auto profiles = test::SimulateProfiles(sim.scene->Mesh(), *rig.caster, rig.camera,
+                                               rig.cam_from_table, rig.lasers, po);
+  const std::vector<LaserPairAgreement> good = MeasureLaserAgreement(profiles, rig.cam_from_table);
+  ASSERT_EQ(good.size(), 1u);
+  std::printf("lasers agree (calibrated): median %.3f mm, p95 %.3f mm over %zu points\n", good[0].median * 1e3,
+              good[0].p95 * 1e3, good[0].points);
+  EXPECT_GT(good[0].points, 2000u) << "the lasers light much of the same surface";
+  EXPECT_LE(good[0].median, 0.2e-3);
+  // The same profiles placed with a cam_from_table half a degree off: each laser's copy of the
+  // object turns with the stops it was seen at, so the two copies part.
+  Pose3 off = Pose3::Identity();
+  off.linear() = Eigen::AngleAxisd(0.5 * M_PI / 180.0, Eigen::Vector3d(0.3, 1.0, 0.2).normalized()).toRotationMatrix();
+  const std::vector<LaserPairAgreement> bad = MeasureLaserAgreement(profiles, off * rig.cam_from_table);
+  ASSERT_EQ(bad.size(), 1u);
+  std::printf("lasers agree (0.5 deg off): median %.3f mm over %zu points\n", bad[0].median * 1e3, bad[0].points);
+  EXPECT_GT(bad[0].median, 1.0e-3);
+}
+
 }  // namespace
 }  // namespace er
