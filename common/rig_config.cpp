@@ -176,12 +176,6 @@ void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
   });
   s.backlash_deg = r.Number("backlash_deg", s.backlash_deg, 0, 10);
   s.eccentricity_deg = r.Number("eccentricity_deg", s.eccentricity_deg, 0, 10);
-  r.Object("calibration_error", [&](JsonReader& cr) {
-    SimConfig::CalibrationError& e = s.calibration_error;
-    e.rotation_deg = cr.Number("rotation_deg", e.rotation_deg, 0, 90);
-    e.translation_frac = cr.Number("translation_frac", e.translation_frac, 0, 1);
-    e.seed = static_cast<std::uint64_t>(cr.Integer("seed", static_cast<long long>(e.seed), 0));
-  });
   if (r.Has("true_camera")) {
     Intrinsics k;
     r.Object("true_camera", [&](JsonReader& kr) { ReadIntrinsics(kr, k); });

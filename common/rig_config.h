@@ -212,19 +212,10 @@ struct SimConfig {
   // Amplitude (degrees) of the table's once-per-turn run-out: true = a + e sin(a), so every
   // colour frame's tagged angle is off its true one by up to this much.
   double eccentricity_deg = 0.0;
-  // How far the camera's recorded calibration is off, as a real rig's is: the camera renders with
-  // cam_from_table = error * calibration (see hal/sim/sim_calibration.h) unless
-  // true_cam_from_table says otherwise.
-  struct CalibrationError {
-    double rotation_deg = 0.0;        // angle of the error rotation (about the camera centre)
-    double translation_frac = 0.0;    // error translation, fraction of the camera-to-table distance
-    std::uint64_t seed = 7;           // draws the rotation axis and the translation direction
-  };
-  CalibrationError calibration_error;
-  // The lens the simulated camera really has (intrinsics and distortion), when it differs from
-  // the calibration's: a rig whose calibration has to be measured.
+  // The simulated rig's truth where it differs from the calibration, as a real rig's does: the
+  // lens the camera really has (intrinsics and distortion) and the true poses. Absent, the
+  // calibration is exact.
   std::optional<Intrinsics> true_camera;
-  // The true poses when they differ from the calibration above (as a real rig's do).
   std::optional<Pose3> true_cam_from_table;
   std::optional<Pose3> true_scanner_from_table;
   std::uint64_t seed = 1;

@@ -24,3 +24,6 @@ install(TARGETS rigd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rigd.service DESTINATION ${ER_SYSTEMD_UNIT_DIR})
 install(FILES ${PROJECT_SOURCE_DIR}/rig-config/pi-stepper.json
         DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/eigenrig RENAME rig.json.example)
+# The calibration file the example names (nominal values until etex calibrate replaces it).
+install(FILES ${PROJECT_SOURCE_DIR}/rig-config/pi-stepper-calibration.json
+        DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/eigenrig)

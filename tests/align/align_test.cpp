@@ -17,6 +17,7 @@
 #include "host/align/parzen_mi.h"
 #include "host/align/pose_param.h"
 #include "host/align/reprojection.h"
+#include "tests/support/small_sim_json.h"
 
 namespace er {
 namespace {
@@ -28,7 +29,7 @@ struct SmallScene {
   Intrinsics k;
 
   SmallScene() {
-    EXPECT_TRUE(LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", config).ok());
+    config = test::SimRigConfig();
     Intrinsics& c = config.calibration.camera;
     c = {320, 240, c.fx / 2, c.fy / 2, c.cx / 2, c.cy / 2};
     config.camera.width = 320;

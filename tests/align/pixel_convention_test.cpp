@@ -17,6 +17,7 @@
 #include "host/align/frame_sample.h"
 #include "host/align/parzen_mi.h"
 #include "host/cells/image_sample.h"
+#include "tests/support/small_sim_json.h"
 
 namespace er {
 namespace {
@@ -99,7 +100,7 @@ TEST(PixelConvention, SamplersReadPixelCentresAtPlusHalf) {
 // anywhere between the renderer, Project and the sampler moves the peak by about 0.5 px.
 TEST(PixelConvention, MutualInformationPeaksAtTheTruePoseUnderAHeadlight) {
   RigConfig config;
-  ASSERT_TRUE(LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", config).ok());
+  config = test::SimRigConfig();
   Intrinsics& c = config.calibration.camera;
   c = {320, 240, c.fx / 2, c.fy / 2, c.cx / 2, c.cy / 2};
   const Pose3 cam_from_table = config.calibration.cam_from_table;

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+
+#include <Eigen/Geometry>
 
 #include "common/json_reader.h"
 
@@ -32,9 +35,35 @@ TEST(RigConfig, ShippedConfigsLoad) {
   EXPECT_EQ(c.profiles.at("default").passes[1].count, 120);
   EXPECT_EQ(c.lines.at("enable").active_low, true);
   EXPECT_EQ(c.lights.size(), 2u);
-  EXPECT_NEAR(c.calibration.camera.fx, 903.7, 1e-9);
-  // The demo rig's lens distorts: a moderate barrel, as a real one's.
-  EXPECT_NEAR(c.calibration.camera.k1, -0.1, 1e-12);
+  // The simulated rig needs calibrating: its calibration is a nominal lens without distortion,
+  // while the lens it renders through distorts (a moderate barrel, as a real one's) with its
+  // principal point off centre, and its camera sits elsewhere than the typed-in pose.
+  EXPECT_NEAR(c.calibration.camera.fx, 900.0, 1e-9);
+  EXPECT_FALSE(c.calibration.camera.HasDistortion());
+  ASSERT_TRUE(c.sim.true_camera.has_value());
+  EXPECT_NEAR(c.sim.true_camera->fx, 903.7, 1e-9);
+  EXPECT_NEAR(c.sim.true_camera->k1, -0.1, 1e-12);
+  EXPECT_GT(std::abs(c.sim.true_camera->cx - c.calibration.camera.cx), 5.0);
+  ASSERT_TRUE(c.sim.true_cam_from_table.has_value());
+  const double off_deg =
+      Eigen::AngleAxisd(c.sim.true_cam_from_table->linear() * c.calibration.cam_from_table.linear().transpose())
+          .angle() * 180 / M_PI;
+  EXPECT_NEAR(off_deg, 2.0, 1e-6);
+  // The default scan's range pass is the line lasers', as on a real rig.
+  EXPECT_EQ(c.range_scanner.backend, "line-laser");
+  EXPECT_EQ(c.profiles.at("default").passes[0].count, 400);
+  // The real rigs' configs name a calibration file and scan with line lasers.
+  for (const char* name : {"pi-stepper", "grbl"}) {
+    RigConfig r;
+    const std::string path = std::string(ER_SOURCE_DIR) + "/rig-config/" + name + ".json";
+    nlohmann::json j;
+    ASSERT_TRUE(ReadJsonFile(path, j).ok());
+    EXPECT_TRUE(j["calibration"].is_string()) << name;
+    const Status rs = LoadRigConfig(path, r);
+    ASSERT_TRUE(rs.ok()) << rs.ToString();
+    EXPECT_EQ(r.range_scanner.backend, "line-laser") << name;
+    EXPECT_TRUE(r.profiles.count("calibrate")) << name;
+  }
 }
 
 TEST(RigConfig, DistortionMustBeFiveCoefficients) {

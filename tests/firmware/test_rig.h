@@ -28,7 +28,7 @@ inline nlohmann::json SmallSimConfigJson(const std::string& spool_dir) {
   // sequencer tests check tags against true angles, so they run on perfect mechanics.
   j["sim"]["backlash_deg"] = 0.0;
   j["sim"]["eccentricity_deg"] = 0.0;
-  j["sim"].erase("calibration_error");
+  j["sim"].erase("true_cam_from_table");
   j["uplink"]["spool_dir"] = spool_dir;
   j["profiles"] = {
       {"default",

@@ -7,14 +7,14 @@
 #include <time.h>
 
 #include "hal/rig_devices.h"
+#include "tests/support/small_sim_json.h"
 
 namespace er::hal {
 namespace {
 
 RigConfig CameraRig(const std::string& backend, const std::string& device) {
   RigConfig c;
-  Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
-  EXPECT_TRUE(s.ok()) << s.ToString();
+  c = test::SimRigConfig();
   c.camera.backend = backend;
   c.camera.device = device;
   return c;

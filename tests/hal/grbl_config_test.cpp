@@ -21,7 +21,7 @@ TEST(GrblConfig, TimingKeysParseAndDefaultToTheDriversDefaults) {
   nlohmann::json j = GrblJson();
   j["turntable"].erase("grbl");
   RigConfig c;
-  Status s = ParseRigConfig(j, c, "grbl");
+  Status s = ParseRigConfig(j, c, ER_SOURCE_DIR "/rig-config/grbl.json");
   ASSERT_TRUE(s.ok()) << s.ToString();
   const hal::GrblOptions driver;
   EXPECT_EQ(c.turntable.grbl.reply_timeout_ms, driver.reply_timeout_ms);
@@ -29,7 +29,7 @@ TEST(GrblConfig, TimingKeysParseAndDefaultToTheDriversDefaults) {
   EXPECT_EQ(c.turntable.grbl.poll_ms, driver.poll_ms);
 
   j["turntable"]["grbl"] = {{"reply_timeout_ms", 250.0}, {"retries", 7}, {"poll_ms", 20.0}};
-  s = ParseRigConfig(j, c, "grbl");
+  s = ParseRigConfig(j, c, ER_SOURCE_DIR "/rig-config/grbl.json");
   ASSERT_TRUE(s.ok()) << s.ToString();
   EXPECT_EQ(c.turntable.grbl.reply_timeout_ms, 250.0);
   EXPECT_EQ(c.turntable.grbl.retries, 7);
@@ -40,7 +40,7 @@ TEST(GrblConfig, BadTimingKeysNameTheirPath) {
   nlohmann::json j = GrblJson();
   j["turntable"]["grbl"] = {{"retries", -1}, {"poll_ms", 0.0}, {"reply_ms", 5}};
   RigConfig c;
-  const Status s = ParseRigConfig(j, c, "grbl");
+  const Status s = ParseRigConfig(j, c, ER_SOURCE_DIR "/rig-config/grbl.json");
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("$.turntable.grbl.retries"), std::string::npos) << s.message();
   EXPECT_NE(s.message().find("$.turntable.grbl.poll_ms"), std::string::npos) << s.message();

@@ -24,7 +24,7 @@ namespace {
 RigConfig TrueLineLaserRig() {
   RigConfig c = test::PerfectMechanicsConfig();
   c.range_scanner.backend = "line-laser";
-  c.sim.calibration_error = {};
+  c.sim.true_cam_from_table.reset();
   Intrinsics k = c.calibration.camera;
   k.k1 = -0.1;
   k.k2 = 0.02;

@@ -14,14 +14,14 @@
 #include <utility>
 
 #include "common/rig_config.h"
+#include "tests/support/small_sim_json.h"
 
 namespace er::hal::sim {
 namespace {
 
 RigConfig SmallConfig(int width = 160, int height = 120) {
   RigConfig c;
-  const Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
-  EXPECT_TRUE(s.ok()) << s.ToString();
+  c = test::SimRigConfig();
   Intrinsics& k = c.calibration.camera;
   const double f = static_cast<double>(width) / k.width;
   k = {width, height, k.fx * f, k.fy * f, k.cx * f, k.cy * f};

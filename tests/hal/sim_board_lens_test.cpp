@@ -24,7 +24,7 @@ namespace {
 
 RigConfig BoardRig() {
   RigConfig c = test::PerfectMechanicsConfig();
-  c.sim.calibration_error = {};
+  c.sim.true_cam_from_table.reset();
   Intrinsics k = c.calibration.camera;
   k.k1 = -0.1;
   k.k2 = 0.015;

@@ -210,31 +210,6 @@ TEST_F(SimCameraTest, UsesTheTruePoseWhenItDiffersFromTheCalibration) {
   EXPECT_TRUE(PoseOf(truth["frames"][0]["cam_from_world"]).isApprox(*c.sim.true_cam_from_table, 1e-9));
 }
 
-TEST_F(SimCameraTest, TheRecordedCalibrationIsOffByTheConfiguredError) {
-  RigConfig c = SmallConfig();
-  c.sim.calibration_error = {2.0, 0.01, 7};
-  const Pose3& recorded = c.calibration.cam_from_table;
-  const Pose3 error = TrueCamFromTable(c) * recorded.inverse();
-  EXPECT_NEAR(Eigen::AngleAxisd(error.linear()).angle() * 180 / M_PI, 2.0, 1e-9);
-  EXPECT_NEAR(error.translation().norm(), 0.01 * recorded.translation().norm(), 1e-12);
-  // Another seed, another error; no error, the calibration is the truth.
-  RigConfig other = c;
-  other.sim.calibration_error.seed = 8;
-  EXPECT_FALSE(TrueCamFromTable(other).isApprox(TrueCamFromTable(c), 1e-6));
-  c.sim.calibration_error = {0.0, 0.0, 7};
-  EXPECT_TRUE(TrueCamFromTable(c).isApprox(recorded, 1e-12));
-  // The camera renders with the true pose.
-  c.sim.calibration_error = {2.0, 0.01, 7};
-  Rig rig(c);
-  SimCamera cam(rig.world);
-  ASSERT_TRUE(cam.Start().ok());
-  CameraFrame f;
-  ASSERT_TRUE(cam.Capture(f, Ms(2000)).ok());
-  const nlohmann::json truth = AttachmentJson(cam, "ground_truth/camera_truth.json");
-  EXPECT_TRUE(PoseOf(truth["frames"][0]["cam_from_world"]).isApprox(TrueCamFromTable(c), 1e-9));
-  EXPECT_FALSE(PoseOf(truth["frames"][0]["cam_from_world"]).isApprox(recorded, 1e-3));
-}
-
 TEST_F(SimCameraTest, InjectedTimeoutsSleepTheTimeoutThenRecover) {
   Rig rig(SmallConfig());
   SimCamera cam(rig.world);

@@ -3,15 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "common/rig_config.h"
+#include "tests/support/small_sim_json.h"
 
 namespace er::test {
 
-inline RigConfig LoadSimRigConfig() {
-  RigConfig c;
-  const Status s = LoadRigConfig(ER_SOURCE_DIR "/rig-config/sim.json", c);
-  EXPECT_TRUE(s.ok()) << s.ToString();
-  return c;
-}
+// sim.json calibrated, with the dense range scanner (small_sim_json.h SimRigConfig).
+inline RigConfig LoadSimRigConfig() { return SimRigConfig(); }
 
 // sim.json gives the demo rig a real rig's table errors (backlash, run-out); tests about step
 // integration or rendering at the table's true angle switch them off (the errors have their own

@@ -14,7 +14,7 @@ namespace {
 // Perfect mechanics, and the recorded calibration equal to the truth.
 RigConfig SimConfig() {
   RigConfig c = test::PerfectMechanicsConfig();
-  c.sim.calibration_error = {};
+  c.sim.true_cam_from_table.reset();
   return c;
 }
 

@@ -45,15 +45,14 @@ class TempDir {
 
 // rig-config/sim.json at a quarter of the pixels (the code path is the same; the test is faster).
 nlohmann::json TestConfig(const std::string& spool) {
-  nlohmann::json j;
-  EXPECT_TRUE(ReadJsonFile(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json", j).ok());
+  nlohmann::json j = test::SimRigJson();
   test::ScaleCameraJson(j, 320, 240);
   j["sim"]["supersample"] = 1;
   // sim.json gives the demo rig a real rig's errors (backlash, run-out, calibration off); this
   // test is about the capture path, so it runs on perfect mechanics (the errors have own tests).
   j["sim"]["backlash_deg"] = 0.0;
   j["sim"]["eccentricity_deg"] = 0.0;
-  j["sim"].erase("calibration_error");
+  j["sim"].erase("true_cam_from_table");
   j["uplink"]["spool_dir"] = spool;
   j["uplink"]["reconnect_ms"] = 20.0;
   return j;

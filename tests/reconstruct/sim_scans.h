@@ -15,6 +15,7 @@
 
 #include "common/rig_config.h"
 #include "hal/sim/scene.h"
+#include "tests/support/small_sim_json.h"
 
 namespace er::test {
 
@@ -29,9 +30,7 @@ inline const SimRig& GetSimRig(int cols = 320, int rows = 240) {
   static std::unique_ptr<SimRig> cached;
   if (cached) return *cached;
   auto rig = std::make_unique<SimRig>();
-  nlohmann::json j;
-  std::ifstream in(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json");
-  in >> j;
+  const nlohmann::json j = test::SimRigJson();
   rig->status = ParseRigConfig(j, rig->config, "reconstruct-test");
   if (rig->status.ok()) rig->status = hal::sim::MakeScene(rig->config, rig->scene);
   rig->grid = rig->config.calibration.scanner.Scaled(cols, rows);

@@ -1,6 +1,7 @@
 #pragma once
-// rig-config/sim.json as JSON with a 160x120 colour camera (the same lens, distortion and all,
-// scaled to match): the small simulated rig the sequencer, cell and line-laser tests start from.
+// rig-config/sim.json as the tests of the stages after calibration start from it (SimRigJson),
+// and at 160x120 (the same lens, distortion and all, scaled to match): the small simulated rig
+// the sequencer, cell and line-laser tests start from.
 #include <fstream>
 #include <string>
 
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/geometry.h"
+#include "common/rig_config.h"
 
 namespace er::test {
 
@@ -26,10 +28,46 @@ inline void ScaleCameraJson(nlohmann::json& j, int width, int height) {
   if (j.contains("sim") && j["sim"].contains("true_camera")) scale(j["sim"]["true_camera"]);
 }
 
-inline nlohmann::json SmallSimRigJson() {
+// sim.json's calibration is what a person types in before calibrating (a nominal lens without
+// distortion); etex calibrate's tests start there. The tests of the later stages start from a
+// calibrated lens: the calibration's lens is the one the simulator renders through (a test that
+// changes it changes both). cam_from_table stays the typed-in one, 2 degrees off the truth,
+// which the alignment recovers.
+inline void CalibrateLensJson(nlohmann::json& j) {
+  j["calibration"]["camera"]["intrinsics"] = j["sim"]["true_camera"];
+  j["sim"].erase("true_camera");
+}
+
+// The paper's laser range finder in place of sim.json's line lasers: the simulator's dense range
+// scanner (320x240 grids, f 420 px) at its true pose, calibrated.
+inline void DenseRangeScannerJson(nlohmann::json& j) {
+  const int cols = j["range_scanner"]["cols"], rows = j["range_scanner"]["rows"];
+  j["range_scanner"]["backend"] = "sim";
+  const Intrinsics dense = Intrinsics{320, 240, 420.0, 420.0, 160.0, 120.0}.Scaled(cols, rows);
+  j["calibration"]["scanner"]["intrinsics"] = IntrinsicsToJson(dense);
+  j["calibration"]["scanner"]["scanner_from_table"] = j["sim"]["true_scanner_from_table"];
+}
+
+// rig-config/sim.json with a calibrated lens and the dense range scanner.
+inline nlohmann::json SimRigJson() {
   nlohmann::json j;
   std::ifstream in(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json");
   in >> j;
+  CalibrateLensJson(j);
+  DenseRangeScannerJson(j);
+  return j;
+}
+
+// SimRigJson parsed, as loaded from sim.json's folder.
+inline RigConfig SimRigConfig() {
+  RigConfig c;
+  const Status s = ParseRigConfig(SimRigJson(), c, std::string(ER_SOURCE_DIR) + "/rig-config/sim.json");
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return c;
+}
+
+inline nlohmann::json SmallSimRigJson() {
+  nlohmann::json j = SimRigJson();
   ScaleCameraJson(j, 160, 120);
   return j;
 }
