@@ -208,14 +208,20 @@ Status Sequencer::RunPasses(const ProfileConfig& profile, SessionRecorder& rec,
     }
     // One run of the stops per light, in the configured order (lighting is linear: the host
     // sums them for any combination).
+    // A calibration pass images the board under every light (the host fits each light's
+    // position from its shading) but the lasers' stripes only under the first: the laser planes
+    // do not depend on the light, so more would only lengthen the capture.
     const std::vector<int> lights = pass.lights.empty() ? std::vector<int>{-1} : pass.lights;
+    const bool calibration = kind == Pass::kCalibration;
     if (pass.board_tilts == 0) {
-      for (int light : lights) ER_RETURN_IF_ERROR(CameraPass(pass, kind, light, -1, rec, result));
+      for (std::size_t l = 0; l < lights.size(); ++l)
+        ER_RETURN_IF_ERROR(CameraPass(pass, kind, lights[l], -1, calibration && l == 0, rec, result));
       continue;
     }
     for (int tilt = 0; tilt < pass.board_tilts; ++tilt) {
       ER_RETURN_IF_ERROR(WaitForPerson(tilt));
-      for (int light : lights) ER_RETURN_IF_ERROR(CameraPass(pass, kind, light, tilt, rec, result));
+      for (std::size_t l = 0; l < lights.size(); ++l)
+        ER_RETURN_IF_ERROR(CameraPass(pass, kind, lights[l], tilt, calibration && l == 0, rec, result));
     }
   }
   return Status::Ok();
@@ -384,7 +390,7 @@ Status Sequencer::StopFrame(Pass kind, int step, double angle, Nanos settled_ns,
 }
 
 Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id, int board_tilt,
-                             SessionRecorder& rec, ScanResult& result) {
+                             bool laser_frames, SessionRecorder& rec, ScanResult& result) {
   Nanos switched = 0;
   ER_RETURN_IF_ERROR(SetLights(light_id, switched));
   const CameraConfig& cc = config_.camera;
@@ -398,9 +404,9 @@ Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id, in
     settings.white_balance[i] = cc.white_balance[i];
   ER_RETURN_IF_ERROR(dev_.camera->Configure(settings).Prefixed("camera configure"));
   ER_RETURN_IF_ERROR(dev_.camera->Start().Prefixed("camera start"));
-  // A calibration stop also images each laser's stripe on the board.
+  // A calibration stop may also image each laser's stripe on the board.
   std::vector<std::string> lasers;
-  if (kind == Pass::kCalibration && dev_.range_scanner) lasers = config_.range_scanner.lasers;
+  if (laser_frames && dev_.range_scanner) lasers = config_.range_scanner.lasers;
   L()->info("{} pass, light {}{}: {} stops, {} deg apart, {} laser frame(s) a stop",
             PassName(kind), light_id,
             board_tilt >= 0 ? ", board tilt " + std::to_string(board_tilt) : std::string(),

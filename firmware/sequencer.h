@@ -69,10 +69,11 @@ class Sequencer {
   bool Aborted() const { return abort_.load(); }
   Status RunPasses(const ProfileConfig& profile, SessionRecorder& rec, ScanResult& result);
   Status RangePass(const PassConfig& pass, SessionRecorder& rec);
-  // One run of the stops under one light; a calibration pass also takes, at each stop, one
-  // frame with each laser alone on, and tags every frame with `board_tilt`.
+  // One run of the stops under one light; a calibration pass tags every frame with
+  // `board_tilt` and, when `laser_frames`, also takes at each stop one frame with each laser
+  // alone on.
   Status CameraPass(const PassConfig& pass, Pass kind, int light_id, int board_tilt,
-                    SessionRecorder& rec, ScanResult& result);
+                    bool laser_frames, SessionRecorder& rec, ScanResult& result);
   // Lights the button's LED and waits for a short press (the person has propped the board at
   // tilt `tilt`); a long press aborts.
   Status WaitForPerson(int tilt);

@@ -105,6 +105,8 @@ Status SessionRecorder::Begin(const RigConfig& config, const std::string& profil
                       {"lights", p.lights},
                       {"lasers", lasers}});
     if (p.board_tilts > 0) passes.back()["board_tilts"] = p.board_tilts;
+    if (p.pass == "calibration")
+      passes.back()["laser_lights"] = std::vector<int>{p.lights.empty() ? -1 : p.lights.front()};
   }
   const auto unix_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                            std::chrono::system_clock::now().time_since_epoch())

@@ -49,7 +49,9 @@ class SessionRecorder {
   // seq 0: the session start (profile, rig name, calibration, passes; payload = the config).
   // Each pass records "lasers", the laser of each frame a stop gives ("" = none on): a range
   // pass's are `range_lasers` (the scanner's, one frame each), a calibration pass's are "" and
-  // then each of $.range_scanner.lasers, a colour pass's [""].
+  // then each of $.range_scanner.lasers, a colour pass's [""]. A calibration pass also records
+  // "laser_lights", the lights whose stops give the laser frames (its first light; the other
+  // lights' stops give the "" frame only).
   Status Begin(const RigConfig& config, const std::string& profile_name,
                const ProfileConfig& profile, const std::vector<std::string>& range_lasers = {});
   // A frame: fills in tag.session_id, tag.seq and tag.payload_crc32c, then queues it for the

@@ -50,13 +50,22 @@ std::map<Key, int> ExpectedGroups(const nlohmann::json& capture) {
       for (const auto& l : p["lasers"])
         if (l.is_string()) lasers.push_back(l.get<std::string>());
     if (lasers.empty() && pass != "range") lasers.push_back("");
+    // Lights whose stops give the laser frames (a calibration pass: its first); absent: every light.
+    std::vector<int> laser_lights = lights;
+    if (p.contains("laser_lights") && p["laser_lights"].is_array()) {
+      laser_lights.clear();
+      for (const auto& l : p["laser_lights"])
+        if (l.is_number_integer()) laser_lights.push_back(l.get<int>());
+    }
     int tilts = 1;
     if (p.contains("board_tilts") && p["board_tilts"].is_number_integer())
       tilts = std::max(1, p["board_tilts"].get<int>());
     for (int l : lights)
-      for (const std::string& laser : lasers)
+      for (const std::string& laser : lasers) {
+        if (!laser.empty() && std::find(laser_lights.begin(), laser_lights.end(), l) == laser_lights.end()) continue;
         for (int tilt = 0; tilt < tilts; ++tilt)
           out[{pass, l, laser, p.contains("board_tilts") ? tilt : -1}] += count;
+      }
   }
   return out;
 }
