@@ -9,10 +9,11 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
 
+#include "host/calibrate/board_pose.h"
 #include "host/calibrate/calibration_files.h"
 #include "common/geometry.h"
+#include "common/log.h"
 #include "host/calibrate/residual_picture.h"
 
 namespace er {
@@ -94,11 +95,88 @@ cv::Mat StripePicture(const cv::Mat& off_bgr, const Intrinsics& k, const Pose3& 
   return pic;
 }
 
+// The light positions the capture's calibration typed in (calibration.lights), by id.
+std::map<int, Vec3> TypedInLights(const Dataset& d) {
+  std::map<int, Vec3> out;
+  if (!d.calibration.is_object() || !d.calibration.contains("lights") || !d.calibration["lights"].is_array()) return out;
+  for (const nlohmann::json& l : d.calibration["lights"]) {
+    if (!l.contains("id") || !l.contains("position_table")) continue;
+    const std::vector<double> p = l["position_table"].get<std::vector<double>>();
+    if (p.size() == 3) out[l["id"].get<int>()] = Vec3(p[0], p[1], p[2]);
+  }
+  return out;
+}
+
+struct PosedFrame {
+  const FrameTag* tag = nullptr;
+  Pose3 cam_from_board = Pose3::Identity();  // identity until posed
+  bool posed = false;
+  bool detected = false;                     // the board was looked for already
+};
+
+// Each light's position from the board's shading in its lasers-off frames (`off`, by light id;
+// the first light's frames come posed from the intrinsics, the others are detected and posed
+// here through the fitted intrinsics).
+std::vector<LightResult> FitLights(const Dataset& d, const BoardSpec& b, const SweepCalibration& c,
+                                   std::map<int, std::vector<PosedFrame>>& off, const SweepOptions& o) {
+  const std::map<int, Vec3> typed = TypedInLights(d);
+  std::vector<int> ids;
+  for (const auto& [id, p] : typed) ids.push_back(id);
+  for (const auto& [id, frames] : off)
+    if (!typed.count(id)) ids.push_back(id);
+  std::sort(ids.begin(), ids.end());
+  const ShadingSampler sampler(b, c.intrinsics.camera, o.light_samples);
+  const Pose3 table_from_cam = c.axis.cam_from_table.inverse();
+  std::vector<LightResult> out;
+  for (int id : ids) {
+    LightResult r;
+    r.id = id;
+    std::vector<std::vector<ShadingSample>> views;
+    for (PosedFrame& f : off[id]) {
+      ++r.frames;
+      if (f.detected && !f.posed) continue;  // the intrinsics found no board in it
+      const cv::Mat bgr = ReadFrame(d, *f.tag, cv::IMREAD_COLOR);
+      if (!f.detected) {
+        cv::Mat grey;
+        cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+        f.posed = BoardPoseFromDetection(DetectBoard(grey, b, o.intrinsics.min_corners), b, c.intrinsics.camera,
+                                         f.cam_from_board);
+      }
+      if (!f.posed) continue;
+      ++r.posed;
+      views.push_back(sampler.Sample(bgr, f.cam_from_board, table_from_cam));
+    }
+    const auto t = typed.find(id);
+    try {
+      if (r.frames == 0)
+        throw Error(Fmt("light %d: no lasers-off frames under it in the capture (the calibrate profile's lights)", id),
+                    Code::kNotFound);
+      r.fit = FitLightPosition(id, views, t == typed.end() ? nullptr : &t->second, o.light);
+      r.fitted = true;
+      r.position_table = r.fit.position_table;
+    } catch (const Error& e) {
+      r.note = Fmt("%s (%d frames, %d with a board pose)", e.what(), r.frames, r.posed);
+      if (t == typed.end()) {
+        Log("calibrate")->warn("{}; no position typed in either: the light is left out", r.note);
+        continue;
+      }
+      r.position_table = t->second;
+      r.note += "; the typed-in position is kept";
+      // On stderr: `etex calibrate --json` keeps stdout for the JSON.
+      Log("calibrate")->warn("{}", r.note);
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 }  // namespace
 
 Status SweepOptions::Check() const {
   if (Status s = intrinsics.Check(); !s.ok()) return s;
   if (Status s = plane.Check(); !s.ok()) return s;
+  if (Status s = light_samples.Check(); !s.ok()) return s;
+  if (Status s = light.Check(); !s.ok()) return s;
   if (min_stripe_points < 3) return {Code::kInvalidArgument, "min_stripe_points: at least 3"};
   return Status::Ok();
 }
@@ -116,7 +194,10 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
   c.frames = static_cast<int>(frames.size());
   if (frames.empty()) throw Error(d.dir + ": the capture has no calibration pass (profile calibrate)");
 
-  // Laser-off frames: the board views; laser-on frames by stop.
+  // The first light's laser-off frames: the board views; its laser-on frames by stop. The other
+  // lights' laser-off frames serve their own light's fit only.
+  const int first_light = frames.front()->light_id;
+  std::map<int, std::vector<PosedFrame>> light_off;
   std::vector<CalibrationView> views;
   std::vector<const FrameTag*> view_tags;
   std::vector<cv::Mat> greys;
@@ -124,6 +205,10 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
   std::map<std::string, std::vector<const FrameTag*>> on_frames;
   int width = 0, height = 0;
   for (const FrameTag* t : frames) {
+    if (t->light_id != first_light) {
+      if (t->laser.empty()) light_off[t->light_id].push_back({t});
+      continue;
+    }
     if (!t->laser.empty()) {
       on_frames[t->laser].push_back(t);
       continue;
@@ -136,6 +221,7 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
     CalibrationView v{FrameFileName(*t), DetectBoard(grey, b, o.intrinsics.min_corners)};
     if (!v.detection.usable() || grey.cols != width || grey.rows != height) {
       c.left_out.push_back({FrameName(*t), v.detection.usable() ? "another image size" : v.detection.problem});
+      light_off[first_light].push_back({t, Pose3::Identity(), false, true});
       continue;
     }
     off_at[{t->board_tilt, t->step_index}] = t;
@@ -157,6 +243,7 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
   for (std::size_t v = 0; v < views.size(); ++v) {
     const FrameTag* t = view_tags[v];
     c.stops.push_back({t->board_tilt, t->commanded_angle_deg, c.intrinsics.cam_from_board[v]});
+    light_off[first_light].push_back({t, c.intrinsics.cam_from_board[v], true, true});
     pose_at[{t->board_tilt, t->step_index}] = c.intrinsics.cam_from_board[v];
   }
   try {
@@ -199,7 +286,8 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
     }
     c.lasers.push_back(std::move(f));
   }
-  if (lines.empty()) spdlog::warn("calibrate: the rig-config names no laser; no laser plane");
+  if (lines.empty()) Log("calibrate")->warn("the rig-config names no laser; no laser plane");
+  c.lights = FitLights(d, b, c, light_off, o);
   c.scanner = ScannerGrid(c.intrinsics.camera, d.rig_config);
 
   // The picture: the corners' residuals, and the stripes over one view.
@@ -234,15 +322,32 @@ nlohmann::json SweepCalibration::ToJson() const {
   nlohmann::json residuals = intrinsics.ToJson();
   residuals["axis"] = axis.ToJson();
   residuals["lasers"] = planes_j;
+  nlohmann::json lights_j = nlohmann::json::array(), light_res = nlohmann::json::object(),
+                 light_prov = nlohmann::json::object();
+  for (const LightResult& l : lights) {
+    const Vec3& p = l.position_table;
+    lights_j.push_back({{"id", l.id}, {"position_table", {p.x(), p.y(), p.z()}}});
+    const std::string id = std::to_string(l.id);
+    if (l.fitted) {
+      light_res[id] = l.fit.ToJson();
+      light_res[id]["frames"] = l.frames;
+      light_prov[id] = Fmt("fitted from the board's shading in %d views", l.fit.views);
+    } else {
+      light_prov[id] = l.note;
+    }
+  }
+  residuals["lights"] = light_res;
   nlohmann::json tilts = nlohmann::json::object();
   for (const SweepStop& s : stops) tilts[std::to_string(s.sweep)] = tilts.value(std::to_string(s.sweep), 0) + 1;
   return {{"camera", {{"intrinsics", IntrinsicsToJson(intrinsics.camera)},
                       {"cam_from_table", PoseToJson(axis.cam_from_table)}}},
           {"scanner", {{"intrinsics", IntrinsicsToJson(scanner)}, {"scanner_from_table", PoseToJson(axis.cam_from_table)}}},
           {"lasers", lasers_j},
+          {"lights", lights_j},
           {"residuals", residuals},
           {"provenance", {{"method", "sweep"}, {"dataset", dataset}, {"board", BoardSpecToJson(board)},
-                          {"frames", frames}, {"views_per_tilt", tilts}, {"left_out", left}}}};
+                          {"frames", frames}, {"views_per_tilt", tilts}, {"left_out", left},
+                          {"lights", light_prov}}}};
 }
 
 std::string WriteSweepCalibration(const std::string& path, const SweepCalibration& c) {

@@ -116,6 +116,22 @@ nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c) {
     }
   }
   out["lasers"] = lasers;
+  // The lights: table frame on both sides (the fit is placed by the fitted cam_from_table, whose
+  // own error the axis figures give).
+  nlohmann::json lights = nlohmann::json::object();
+  if (rig.contains("sim") && rig["sim"].contains("lights")) {
+    for (const nlohmann::json& l : rig["sim"]["lights"]) {
+      const int id = l.value("id", -1);
+      const auto fit = std::find_if(c.lights.begin(), c.lights.end(), [&](const LightResult& r) { return r.id == id; });
+      if (fit == c.lights.end() || !l.contains("position_table")) continue;
+      const std::vector<double> p = l["position_table"].get<std::vector<double>>();
+      const Vec3 delta = fit->position_table - Vec3(p[0], p[1], p[2]);
+      lights[std::to_string(id)] = {{"position_mm", delta.norm() * 1e3},
+                                    {"delta_mm", {delta.x() * 1e3, delta.y() * 1e3, delta.z() * 1e3}},
+                                    {"fitted", fit->fitted}};
+    }
+  }
+  out["lights"] = lights;
   return out;
 }
 

@@ -3,7 +3,7 @@
 // scripts/bench-calibration on a simulated capture. The truth: ground_truth/camera_truth.json
 // (the lens and cam_from_world of every frame, so cam_from_table = cam_from_world *
 // world_from_table(angle)) and the recorded rig-config's sim.lasers (each plane in the table
-// frame). Only evaluation reads these; the calibration itself never does.
+// frame) and sim.lights (each position in the table frame). Only evaluation reads these; the calibration itself never does.
 #include <nlohmann/json.hpp>
 
 #include "common/camera_model.h"
@@ -29,7 +29,9 @@ LensError CompareLenses(const Intrinsics& truth, const Intrinsics& est, int cols
 // Null when the capture holds no simulator truth; otherwise
 // {intrinsics: {fx_rel, fy_rel, cx_px, cy_px, lens_median_px, lens_p95_px}, axis: {direction_deg,
 //  position_mm, position_along_sight_mm, origin_height_mm, direction_raw_deg, position_raw_mm},
-//  lasers: {line: {normal_deg, offset_mm, normal_raw_deg}}}.
+//  lasers: {line: {normal_deg, offset_mm, normal_raw_deg}},
+//  lights: {id: {position_mm, delta_mm [x, y, z], fitted}}} (fitted false: the typed-in position).
+// position_mm is the distance between the calibration's light and the true one.
 nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c);
 
 }  // namespace er

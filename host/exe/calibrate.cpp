@@ -51,6 +51,14 @@ void PrintSweepSummary(const SweepCalibration& c, const std::string& out, const 
   for (const LaserFit& l : c.lasers)
     std::printf("laser %s: %d frames, %d of %d points inliers, %.3f mm rms\n", l.line.c_str(), l.frames,
                 l.plane.inliers, l.plane.points, l.plane.rms_mm);
+  for (const LightResult& l : c.lights) {
+    const Vec3& p = l.position_table;
+    if (l.fitted)
+      std::printf("light %d: at (%.4f, %.4f, %.4f) m (table frame), %d samples in %d views, %.4f rms (linear)\n",
+                  l.id, p.x(), p.y(), p.z(), l.fit.samples, l.fit.views, l.fit.rms);
+    else
+      std::printf("light %d: typed-in (%.4f, %.4f, %.4f) m kept: %s\n", l.id, p.x(), p.y(), p.z(), l.note.c_str());
+  }
   for (const LeftOutImage& l : c.left_out) std::printf("  left out %s: %s\n", l.image.c_str(), l.reason.c_str());
   std::printf("calibration: %s\npicture: %s\n", out.c_str(), png.c_str());
 }

@@ -1,7 +1,8 @@
 // etex calibrate DATASET end to end on a small calibration capture of the simulated rig
 // (rigd through `etex demo`, 13 stops of 15 deg over +-90 deg at the two board tilts of
-// rig-config/sim.json), held against the simulator's truth: the lens of
-// ground_truth/camera_truth.json, the true cam_from_table and the lasers' planes of sim.lasers.
+// rig-config/sim.json, under both lights), held against the simulator's truth: the lens of
+// ground_truth/camera_truth.json, the true cam_from_table, the lasers' planes of sim.lasers and
+// the lights' positions of sim.lights.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "common/json_reader.h"
 #include "common/rig_config.h"
@@ -46,7 +48,7 @@ struct SmallCapture {
     if (!ReadJsonFile(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json", cfg).ok()) return;
     cfg["profiles"]["calibrate-small"] = {
         {"passes", {{{"pass", "calibration"}, {"count", 13}, {"step_deg", 15.0}, {"start_deg", -90.0},
-                     {"board_tilts", 2}}}}};
+                     {"lights", {0, 1}}, {"board_tilts", 2}}}}};
     std::ofstream(root + "/rig.json") << cfg.dump(1);
     if (RunCmd(kEtex + " demo --config " + root + "/rig.json --out " + root + "/cap --profile calibrate-small "
                "--clock virtual") != 0)
@@ -169,7 +171,8 @@ TEST(SweepDataset, RefusesALaserNeverSeenOnTheBoard) {
   for (const FrameTag* on : d.Frames(Pass::kCalibration)) {
     if (on->laser != "laser_right") continue;
     for (const FrameTag* off : d.Frames(Pass::kCalibration))
-      if (off->laser.empty() && off->board_tilt == on->board_tilt && off->step_index == on->step_index) {
+      if (off->laser.empty() && off->light_id == on->light_id && off->board_tilt == on->board_tilt &&
+          off->step_index == on->step_index) {
         fs::copy_file(d.PathOf(*off), d.PathOf(*on), fs::copy_options::overwrite_existing);
         ++replaced;
       }
@@ -182,6 +185,103 @@ TEST(SweepDataset, RefusesALaserNeverSeenOnTheBoard) {
   EXPECT_NE(err.find("never seen on the board"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(Capture().root + "/dark-out/calibration-residuals.png"));
+}
+
+// The typed-in light positions of the capture's calibration (rig-config/sim.json's, a few cm off
+// the truth on purpose).
+Vec3 TypedIn(const Dataset& d, int id) {
+  for (const nlohmann::json& l : d.calibration["lights"])
+    if (l["id"].get<int>() == id) {
+      const std::vector<double> p = l["position_table"].get<std::vector<double>>();
+      return Vec3(p[0], p[1], p[2]);
+    }
+  ADD_FAILURE() << "no typed-in light " << id;
+  return Vec3::Zero();
+}
+
+Vec3 TrueLight(const Dataset& d, int id) {
+  for (const nlohmann::json& l : d.rig_config["sim"]["lights"])
+    if (l["id"].get<int>() == id) {
+      const std::vector<double> p = l["position_table"].get<std::vector<double>>();
+      return Vec3(p[0], p[1], p[2]);
+    }
+  ADD_FAILURE() << "no sim light " << id;
+  return Vec3::Zero();
+}
+
+TEST(SweepDataset, FitsEachLightFromTheBoardsShading) {
+  ASSERT_TRUE(fs::exists(kEtex)) << kEtex;
+  const SmallCapture& cap = Capture();
+  ASSERT_FALSE(cap.dataset.empty()) << "the small calibration capture failed (etex demo)";
+  Dataset d;
+  ASSERT_TRUE(OpenDataset(cap.dataset, d).ok());
+  BoardSpec b;
+  ASSERT_TRUE(LoadBoardSpec(cap.board, b).ok());
+  const SweepCalibration c = CalibrateFromDataset(d, b, SweepOptions{});
+  // The board views (and the lasers' frames) come from light 0's run only.
+  EXPECT_EQ(c.intrinsics.view_names.size() + c.left_out.size(), 26u);
+  // Light 1's stops have no laser frames, and the session start says so: etex info finds no gap.
+  std::string info_err;
+  EXPECT_EQ(RunCmd(kEtex + " info " + cap.dataset, &info_err), 0) << info_err;
+  ASSERT_EQ(c.lights.size(), 2u);
+  const nlohmann::json t = CompareWithTruth(d, c);
+  ASSERT_EQ(t["lights"].size(), 2u) << t.dump(1);
+  for (const LightResult& l : c.lights) {
+    ASSERT_TRUE(l.fitted) << l.id << ": " << l.note;
+    const double err = (l.position_table - TrueLight(d, l.id)).norm(), typed = (TypedIn(d, l.id) - TrueLight(d, l.id)).norm();
+    std::printf("light %d: %.2f mm from the truth (typed-in %.1f mm), rms %.5f, %d samples in %d views of %d frames\n",
+                l.id, err * 1e3, typed * 1e3, l.fit.rms, l.fit.samples, l.fit.views, l.frames);
+    EXPECT_EQ(l.frames, 26) << l.id;
+    EXPECT_LE(err, 0.010) << l.id;
+    EXPECT_LT(err, typed / 2) << l.id << ": the fit must improve on the typed-in position";
+    EXPECT_NEAR(t["lights"][std::to_string(l.id)]["position_mm"].get<double>(), err * 1e3, 1e-6);
+    // Camera noise of 0.8 levels and 8-bit steps: about 0.003 in linear intensity at mid-grey.
+    EXPECT_LE(l.fit.rms, 0.01) << l.id;
+    EXPECT_GE(l.fit.views, 20) << l.id;
+  }
+  const nlohmann::json j = c.ToJson();
+  ASSERT_EQ(j["lights"].size(), 2u);
+  EXPECT_TRUE(j["residuals"]["lights"].contains("0"));
+  EXPECT_TRUE(j["residuals"]["lights"].contains("1"));
+}
+
+TEST(SweepDataset, KeepsTheTypedInPositionOfALightWhoseFramesAreDark) {
+  ASSERT_TRUE(fs::exists(kEtex)) << kEtex;
+  ASSERT_FALSE(Capture().dataset.empty());
+  const std::string ds = CopyCapture(Capture().root + "/dark-light");
+  Dataset d;
+  ASSERT_TRUE(OpenDataset(ds, d, false).ok());
+  // Light 1's frames black: as if its lamp never came on (and the room were dark).
+  int replaced = 0;
+  for (const FrameTag* t : d.Frames(Pass::kCalibration)) {
+    if (t->light_id != 1) continue;
+    const cv::Mat black = cv::Mat::zeros(t->height, t->width, CV_8UC3);
+    ASSERT_TRUE(cv::imwrite(d.PathOf(*t), black));
+    ++replaced;
+  }
+  ASSERT_EQ(replaced, 26);
+  const std::string out = Capture().root + "/dark-light-out/calibration.json";
+  std::string err;
+  ASSERT_EQ(RunCmd(kEtex + " calibrate " + ds + " --board " + Capture().board + " --out " + out, &err), 0) << err;
+  EXPECT_NE(err.find("light 1"), std::string::npos) << err;
+  EXPECT_NE(err.find("typed-in position is kept"), std::string::npos) << err;
+  nlohmann::json j;
+  ASSERT_TRUE(ReadJsonFile(out, j).ok());
+  ASSERT_EQ(j["lights"].size(), 2u);
+  for (const nlohmann::json& l : j["lights"]) {
+    const int id = l["id"].get<int>();
+    const std::vector<double> p = l["position_table"].get<std::vector<double>>();
+    const Vec3 pos(p[0], p[1], p[2]);
+    if (id == 1) {
+      EXPECT_EQ(pos, TypedIn(d, 1)) << "the typed-in position, unchanged";
+    } else {
+      EXPECT_LE((pos - TrueLight(d, 0)).norm(), 0.010) << "light 0 is still fitted";
+    }
+  }
+  EXPECT_FALSE(j["residuals"]["lights"].contains("1"));
+  const std::string why = j["provenance"]["lights"]["1"].get<std::string>();
+  EXPECT_NE(why.find("typed-in position is kept"), std::string::npos) << why;
+  EXPECT_NE(why.find("0 with a board pose"), std::string::npos) << why;
 }
 
 }  // namespace
