@@ -25,7 +25,7 @@ struct LightFitOptions {
   // The light's own share of the values (gain * shading, 5th to 95th percentile of the samples)
   // must span this much linear intensity: less, and the light did not light the board.
   double min_contrast = 0.02;
-  int max_iterations = 200;       // Levenberg-Marquardt function evaluations, x 10
+  int max_iterations = 200;       // Levenberg-Marquardt: at most 10 x this many evaluations of the residuals
   Status Check() const;
 };
 
