@@ -5,8 +5,9 @@
 // Two scanners fill it:
 //  - a range finder ("sim"): its own rows x cols ray grid (calibration.scanner);
 //  - a line laser ("line-laser"): one laser's profile at one stop, rows = the camera image's
-//    rows (vertical stripe; its columns for a horizontal one) x cols = 1. Entry r is the stripe's
-//    sub-pixel peak on image row r, triangulated on that laser's calibrated plane, in the
+//    rows (vertical stripe; its columns for a horizontal one) x cols = range_scanner.peaks_per_line.
+//    Entry (r, i) is the stripe's i-th sub-pixel peak on image row r, left to right (the brightest
+//    ones, common/stripe_peak.h), triangulated on that laser's calibrated plane, in the
 //    scanner frame (calibration.scanner_from_table; a line-laser rig sets it equal to
 //    cam_from_table, so it is the camera frame); reflectance = the peak's laser-on minus
 //    laser-off difference / 255. The peak's image column is the point's projection through

@@ -1,5 +1,7 @@
 #include "common/rig_config.h"
 
+#include "common/stripe_peak.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -107,6 +109,7 @@ void ReadScanner(JsonReader& r, RangeScannerConfig& s) {
   s.stripe = r.Enum("stripe", s.stripe, {"vertical", "horizontal"});
   s.peak_threshold = r.Number("peak_threshold", s.peak_threshold, 1, 255);
   s.peak_window = static_cast<int>(r.Integer("peak_window", s.peak_window, 1, 64));
+  s.peaks_per_line = static_cast<int>(r.Integer("peaks_per_line", s.peaks_per_line, 1, kMaxStripePeaks));
 }
 
 void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {

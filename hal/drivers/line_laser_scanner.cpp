@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "common/log.h"
+#include "common/stripe_peak.h"
 
 namespace er::hal {
 namespace {
@@ -20,6 +21,7 @@ LineLaserOptions LineLaserOptions::FromConfig(const RigConfig& config) {
   o.vertical_stripe = rs.stripe != "horizontal";
   o.peak_threshold = rs.peak_threshold;
   o.peak_window = rs.peak_window;
+  o.peaks_per_line = rs.peaks_per_line;
   for (const std::string& line : rs.lasers) {
     LaserPlane plane;
     plane.line = line;
@@ -58,6 +60,8 @@ Status LineLaserOptions::Check() const {
               "line-laser: laser " + l.line + ": the plane normal must be a unit vector"};
   if (!(peak_threshold > 0)) return {Code::kInvalidArgument, "line-laser: peak_threshold > 0"};
   if (peak_window < 1) return {Code::kInvalidArgument, "line-laser: peak_window >= 1"};
+  if (peaks_per_line < 1 || peaks_per_line > kMaxStripePeaks)
+    return {Code::kInvalidArgument, "line-laser: peaks_per_line in [1, " + std::to_string(kMaxStripePeaks) + "]"};
   if (frame_timeout_ns <= 0) return {Code::kInvalidArgument, "line-laser: frame timeout > 0"};
   return Status::Ok();
 }
@@ -112,26 +116,29 @@ Status LineLaserScanner::Triangulate(int laser, const CameraFrame& on, const Cam
   const int lines = options_.vertical_stripe ? on.height : on.width;
   const int n = options_.vertical_stripe ? on.width : on.height;
   const int stride = options_.vertical_stripe ? 1 : on.width;
-  out.Resize(lines, 1);
+  const int per_line = options_.peaks_per_line;
+  out.Resize(lines, per_line);
+  std::fill(out.valid.begin(), out.valid.end(), 0);
+  std::fill(out.reflectance.begin(), out.reflectance.end(), 0.0f);
+  for (Eigen::Vector3f& p : out.points) p.setZero();
+  double pos[kMaxStripePeaks], peak[kMaxStripePeaks];
   for (int line = 0; line < lines; ++line) {
-    out.valid[line] = 0;
-    out.reflectance[line] = 0;
-    out.points[line].setZero();
     const std::size_t first = options_.vertical_stripe
                                   ? static_cast<std::size_t>(line) * on.width
                                   : static_cast<std::size_t>(line);
-    double pos = 0, peak = 0;
-    if (!FindStripePeak(diff.data() + first, n, stride, options_.peak_threshold,
-                        options_.peak_window, pos, peak))
-      continue;
-    // Pixel centres sit at index + 0.5 (common/geometry.h).
-    const double u = options_.vertical_stripe ? pos + 0.5 : line + 0.5;
-    const double v = options_.vertical_stripe ? line + 0.5 : pos + 0.5;
-    Vec3 p_cam;
-    if (!TriangulatePixel(k, plane.normal_cam, plane.d, u, v, p_cam)) continue;
-    out.points[line] = (options_.scanner_from_cam * p_cam).cast<float>();
-    out.reflectance[line] = static_cast<float>(std::clamp(peak / 255.0, 0.0, 1.0));
-    out.valid[line] = 1;
+    const int found = FindStripePeaks(diff.data() + first, n, stride, options_.peak_threshold,
+                                      options_.peak_window, per_line, pos, peak);
+    for (int i = 0; i < found; ++i) {
+      // Pixel centres sit at index + 0.5 (common/geometry.h).
+      const double u = options_.vertical_stripe ? pos[i] + 0.5 : line + 0.5;
+      const double v = options_.vertical_stripe ? line + 0.5 : pos[i] + 0.5;
+      Vec3 p_cam;
+      if (!TriangulatePixel(k, plane.normal_cam, plane.d, u, v, p_cam)) continue;
+      const std::size_t cell = static_cast<std::size_t>(line) * per_line + i;
+      out.points[cell] = (options_.scanner_from_cam * p_cam).cast<float>();
+      out.reflectance[cell] = static_cast<float>(std::clamp(peak[i] / 255.0, 0.0, 1.0));
+      out.valid[cell] = 1;
+    }
   }
   return Status::Ok();
 }

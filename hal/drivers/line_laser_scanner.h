@@ -2,8 +2,8 @@
 // A line-laser triangulation scanner from the colour camera and one or more lasers, each on a
 // digital line. One Scan() takes one all-lasers-off frame and then one frame per laser (that
 // laser alone on) at the current table stop, finds each laser's stripe in its frame's
-// difference to the off frame (one sub-pixel peak per image row for a vertical stripe, per
-// column for a horizontal one), and intersects each peak's pixel ray with that laser's
+// difference to the off frame (up to peaks_per_line sub-pixel peaks per image row for a
+// vertical stripe, per column for a horizontal one), and intersects each peak's pixel ray with that laser's
 // calibrated plane. Each laser gives one profile per stop (the layout is in
 // common/range_scan.h), so a line-laser range pass wants many stops (e.g. 400 at 0.9 degrees).
 #include <memory>
@@ -31,6 +31,7 @@ struct LineLaserOptions {
   bool vertical_stripe = true;        // one peak per image row (else per image column)
   double peak_threshold = 20.0;       // least on-minus-off difference (0-255) of a peak
   int peak_window = 3;                // pixels either side of the maximum in the centroid
+  int peaks_per_line = 1;             // stripe peaks kept per image row (column): the grid's columns
   std::vector<LaserPlane> lasers;     // in the order their profiles are taken
   Intrinsics camera;                  // calibrated colour camera (scaled to the frame size)
   Pose3 scanner_from_cam = Pose3::Identity();  // the profiles' frame

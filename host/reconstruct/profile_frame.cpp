@@ -1,5 +1,7 @@
 #include "host/reconstruct/profile_frame.h"
 
+#include "common/stripe_peak.h"
+
 namespace er {
 
 namespace {
@@ -7,7 +9,7 @@ constexpr const char* kRangeFormat = "PLY";
 }  // namespace
 
 bool IsProfileFrame(const FrameTag& t) {
-  return t.pixel_format == kRangeFormat && t.width == 1 && !t.laser.empty();
+  return t.pixel_format == kRangeFormat && t.width >= 1 && t.width <= kMaxStripePeaks && !t.laser.empty();
 }
 
 LaserProfile ProfileFromScan(const RangeScan& scan, double angle_deg, int laser) {
@@ -26,9 +28,9 @@ LaserProfile ReadProfileFrame(const Dataset& d, const FrameTag& t, int laser) {
   const std::string path = d.PathOf(t);
   RangeScan scan;
   ThrowIfError(ReadRangeScanPly(path, scan));
-  if (scan.cols != 1)
-    throw Error(path + ": a line-laser profile has one column, this scan has " +
-                    std::to_string(scan.cols),
+  if (scan.cols < 1 || scan.cols > kMaxStripePeaks)
+    throw Error(path + ": a line-laser profile has 1 to " + std::to_string(kMaxStripePeaks) +
+                    " columns (stripe peaks per image row), this scan has " + std::to_string(scan.cols),
                 Code::kInvalidArgument);
   return ProfileFromScan(scan, t.measured_angle_deg, laser);
 }

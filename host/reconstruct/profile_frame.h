@@ -1,7 +1,7 @@
 #pragma once
 // A line-laser profile as the firmware records it (common/range_scan.h): a range frame of
-// pixel_format "PLY" whose scan is one column (one entry per image row, valid where the row had
-// a stripe peak), in the scanner frame (a line-laser rig's scanner frame is its camera's), with
+// pixel_format "PLY" whose scan has a column per stripe peak kept in a row (an entry per image
+// row and peak, valid where the row had that peak; range_scanner.peaks_per_line), in the scanner frame (a line-laser rig's scanner frame is its camera's), with
 // the stripe's on-minus-off difference as reflectance; the tag names the laser (FrameTag::laser)
 // and the stop's angles.
 #include <string>
@@ -13,12 +13,12 @@
 
 namespace er {
 
-// Whether a range frame's tag is a line-laser profile's (one column, a laser named).
+// Whether a range frame's tag is a line-laser profile's (1 to kMaxStripePeaks columns, a laser named).
 bool IsProfileFrame(const FrameTag& tag);
 // The profile from its scan; `laser` is the laser's index in the pass.
 LaserProfile ProfileFromScan(const RangeScan& scan, double angle_deg, int laser);
 // Reads the frame's file. Throws er::Error naming the file when it cannot be read or is not a
-// one-column scan.
+// profile's scan.
 LaserProfile ReadProfileFrame(const Dataset& dataset, const FrameTag& tag, int laser);
 
 }  // namespace er

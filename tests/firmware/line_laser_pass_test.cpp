@@ -46,7 +46,7 @@ TEST(LineLaserPass, OneProfilePerLaserPerStopNamedInTheTag) {
     EXPECT_EQ(tags[i].laser, i % 2 ? "laser_right" : "laser_left");
     EXPECT_TRUE(tags[i].laser_on);
     EXPECT_EQ(tags[i].device, "line-laser");
-    EXPECT_EQ(tags[i].width, 1) << "a profile: one entry per image row";
+    EXPECT_EQ(tags[i].width, rig.config.range_scanner.peaks_per_line) << "a profile: an entry per image row and peak";
     EXPECT_EQ(tags[i].height, 120);
   }
   EXPECT_FALSE(rig.world->AnyLaserOn());

@@ -242,6 +242,35 @@ TEST(LineLaser, PeakIsTheCentreOfAGaussianStripe) {
   EXPECT_FALSE(FindStripePeak(flat.data(), 21, 1, 20, 3, pos, peak));
 }
 
+// A row where the sheet lights two surfaces (a tail before a body): both stripes, left to right,
+// the dimmer one too; a second maximum within 2 * window of a brighter one is the same stripe.
+TEST(LineLaser, PeaksFindsTwoStripesInOneRowAndMergesCloseMaxima) {
+  auto stripe = [](double c, double a, int i) { return a * std::exp(-(i - c) * (i - c) / (2 * 1.2 * 1.2)); };
+  std::vector<float> v(60);
+  for (int i = 0; i < 60; ++i) v[i] = static_cast<float>(3 + stripe(40.3, 200, i) + stripe(12.6, 60, i));
+  double pos[4], peak[4];
+  ASSERT_EQ(FindStripePeaks(v.data(), 60, 1, 20, 3, 2, pos, peak), 2);
+  EXPECT_NEAR(pos[0], 12.6, 0.05);
+  EXPECT_NEAR(pos[1], 40.3, 0.03);
+  EXPECT_GT(peak[1], peak[0]);
+  // Only one kept: the brighter.
+  ASSERT_EQ(FindStripePeaks(v.data(), 60, 1, 20, 3, 1, pos, peak), 1);
+  EXPECT_NEAR(pos[0], 40.3, 0.03);
+  // The dimmer one under the threshold: one peak.
+  EXPECT_EQ(FindStripePeaks(v.data(), 60, 1, 80, 3, 2, pos, peak), 1);
+  // A dip in a stripe's top (noise) is no second stripe.
+  std::vector<float> w(30, 3.0f);
+  for (int i = 0; i < 30; ++i) w[i] += static_cast<float>(stripe(15.0, 150, i));
+  w[15] -= 20;
+  EXPECT_EQ(FindStripePeaks(w.data(), 30, 1, 20, 3, 2, pos, peak), 1);
+  // A saturated stripe: one peak, at the plateau's middle.
+  std::vector<float> s(30, 3.0f);
+  for (int i = 10; i <= 16; ++i) s[i] = 255;
+  s[9] = s[17] = 120;
+  ASSERT_EQ(FindStripePeaks(s.data(), 30, 1, 20, 3, 2, pos, peak), 1);
+  EXPECT_NEAR(pos[0], 13.0, 1e-9);
+}
+
 TEST(LineLaser, TriangulatesATiltedPlaneWithAVerticalStripe) {
   const Result r = ScanObject(TiltedPlane(), Vec3(0.12, 0, 0), Vec3(0, 1, 0), true);
   EXPECT_GE(r.scan.ValidCount(), 228u) << "one point per image row (240)";
@@ -264,8 +293,8 @@ TEST(LineLaser, TriangulatesACylinderAndLeavesTheRestInvalid) {
   EXPECT_GE(r.scan.ValidCount(), 228u);
   EXPECT_LT(r.rms_m, 0.0003);
   EXPECT_LT(r.max_m, 0.0012);
-  EXPECT_EQ(r.scan.rows, 240) << "a profile: one entry per image row";
-  EXPECT_EQ(r.scan.cols, 1);
+  EXPECT_EQ(r.scan.rows, 240) << "a profile: one entry per image row and peak";
+  EXPECT_EQ(r.scan.cols, LineLaserOptions{}.peaks_per_line);
 }
 
 TEST(LineLaser, NoStripeNoPoints) {
@@ -312,7 +341,7 @@ TEST(LineLaser, SelectedByTheRigConfigAndNeedsEachLasersPlane) {
   for (std::size_t i = 0; i < 2; ++i) {
     EXPECT_EQ(caps[i].laser, config.range_scanner.lasers[i]);
     EXPECT_EQ(caps[i].scan.rows, config.camera.height);
-    EXPECT_EQ(caps[i].scan.cols, 1);
+    EXPECT_EQ(caps[i].scan.cols, config.range_scanner.peaks_per_line);
     EXPECT_GT(caps[i].scan.ValidCount(), 0u) << caps[i].laser;
   }
   EXPECT_FALSE(world->AnyLaserOn());
