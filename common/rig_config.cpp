@@ -113,6 +113,7 @@ void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
   s.object = r.String("object", s.object);
   s.texture = r.String("texture", s.texture);
   s.object_scale = r.Number("object_scale", s.object_scale, 1e-6, 1e6);
+  s.object_offset_mm = r.Numbers("object_offset_mm", s.object_offset_mm, 2);
   r.ObjectArray("lights", [&](JsonReader& lr, std::size_t) {
     SimConfig::Light l;
     l.id = static_cast<int>(lr.Integer("id", l.id, 0, 63, true));

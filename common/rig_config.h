@@ -153,9 +153,14 @@ struct UplinkConfig {
 
 // Settings only the simulated devices read; real backends ignore this section.
 struct SimConfig {
-  std::string object = "default";   // "default" (generated) or an OBJ file path
+  // "default" (the generated cat), "sphere" (a reference ball, hal/sim/sphere_object.h) or an
+  // OBJ file path.
+  std::string object = "default";
   std::string texture;              // PNG for the OBJ (optional)
-  double object_scale = 1.0;        // scale applied to an OBJ so it fits the table (metres)
+  double object_scale = 1.0;        // an OBJ's scale so it fits the table; the sphere's diameter (metres)
+  // Where the sphere's centre stands off the table axis (x, y in the table frame, mm): a ball set
+  // down by hand is never exactly centred. Only the sphere reads it.
+  std::vector<double> object_offset_mm{0.0, 0.0};
   struct Light {
     int id = 0;
     std::vector<double> position_table{0.6, -0.6, 0.8};  // metres, fixed frame

@@ -10,6 +10,7 @@
 #include "hal/sim/default_object.h"
 #include "hal/sim/obj_loader.h"
 #include "hal/sim/renderer.h"
+#include "hal/sim/sphere_object.h"
 #endif
 
 namespace er::hal::sim {
@@ -23,6 +24,51 @@ const TriMesh& DefaultMesh() {
   static TriMesh mesh;
   std::call_once(once, [] { mesh = MakeDefaultObjectMesh(); });
   return mesh;
+}
+
+// One kind of scene object: what sim.object names, and how it is made from the sim section.
+struct SceneObject {
+  TriMesh mesh;
+  std::unique_ptr<SurfaceTexture> texture;
+};
+using MakeObjectFn = Status (*)(const SimConfig& sim, SceneObject& out);
+
+Status MakeDefaultObject(const SimConfig&, SceneObject& out) {
+  out.mesh = DefaultMesh();
+  out.texture = std::make_unique<DefaultObjectTexture>();
+  return Status::Ok();
+}
+
+Status MakeSphereObject(const SimConfig& sim, SceneObject& out) {
+  const Eigen::Vector2d centre(sim.object_offset_mm[0] * 1e-3, sim.object_offset_mm[1] * 1e-3);
+  out.mesh = MakeSphereMesh(sim.object_scale, centre);
+  out.texture = std::make_unique<SphereTexture>();
+  return Status::Ok();
+}
+
+Status MakeObjObject(const SimConfig& sim, SceneObject& out) {
+  LoadedObject obj;
+  ER_RETURN_IF_ERROR(LoadObjObject(sim.object, sim.texture, sim.object_scale, obj).Prefixed("sim.object"));
+  out.mesh = std::move(obj.mesh);
+  out.texture = std::move(obj.texture);
+  return Status::Ok();
+}
+
+struct ObjectKind {
+  const char* name;        // sim.object's value; any other value is an OBJ file's path
+  MakeObjectFn make;
+  bool takes_offset;       // reads sim.object_offset_mm
+};
+constexpr ObjectKind kObjectKinds[] = {
+    {"default", &MakeDefaultObject, false},
+    {"sphere", &MakeSphereObject, true},
+};
+constexpr ObjectKind kObjKind{"obj", &MakeObjObject, false};
+
+const ObjectKind& KindOf(const std::string& object) {
+  for (const ObjectKind& k : kObjectKinds)
+    if (object == k.name) return k;
+  return kObjKind;
 }
 
 class RayCastScene final : public Scene {
@@ -93,17 +139,11 @@ Status MakeScene(const RigConfig& config, std::shared_ptr<const Scene>& out) {
 #else
   const auto t0 = std::chrono::steady_clock::now();
   const SimConfig& sim = config.sim;
-  TriMesh mesh;
-  std::unique_ptr<SurfaceTexture> texture;
-  if (sim.object == "default") {
-    mesh = DefaultMesh();
-    texture = std::make_unique<DefaultObjectTexture>();
-  } else {
-    LoadedObject obj;
-    ER_RETURN_IF_ERROR(LoadObjObject(sim.object, sim.texture, sim.object_scale, obj).Prefixed("sim.object"));
-    mesh = std::move(obj.mesh);
-    texture = std::move(obj.texture);
-  }
+  const ObjectKind& kind = KindOf(sim.object);
+  if (!kind.takes_offset && (sim.object_offset_mm[0] != 0 || sim.object_offset_mm[1] != 0))
+    return {Code::kInvalidArgument, "sim.object_offset_mm: only sim.object \"sphere\" takes an offset"};
+  SceneObject object;
+  ER_RETURN_IF_ERROR(kind.make(sim, object));
   std::vector<SceneLight> lights;
   for (const auto& l : sim.lights)
     lights.push_back({l.id, Vec3(l.position_table[0], l.position_table[1], l.position_table[2]), l.intensity});
@@ -115,7 +155,7 @@ Status MakeScene(const RigConfig& config, std::shared_ptr<const Scene>& out) {
     // About 0.2 mm texels for 20 mm squares: finer than a pixel at any working distance.
     ER_RETURN_IF_ERROR(BoardTexture::Create(b, 100, board));
   }
-  auto scene = std::make_shared<RayCastScene>(std::move(mesh), std::move(texture), std::move(lights),
+  auto scene = std::make_shared<RayCastScene>(std::move(object.mesh), std::move(object.texture), std::move(lights),
                                               ShadingParams{sim.ambient, sim.specular, sim.shininess}, table,
                                               std::move(board));
   ER_RETURN_IF_ERROR(scene->Build());

@@ -72,7 +72,8 @@ class Scene {
 // there is none.
 bool SceneLaserOf(const RigConfig& config, const std::string& line, SceneLaser& out);
 
-// Builds the configured scene: the generated default object or config.sim.object (an OBJ).
+// Builds the configured scene: config.sim.object is the generated default object, the reference
+// sphere (hal/sim/sphere_object.h) or an OBJ file.
 Status MakeScene(const RigConfig& config, std::shared_ptr<const Scene>& out);
 
 }  // namespace er::hal::sim
