@@ -15,6 +15,8 @@ file(GLOB ER_CALIBRATE_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calibra
 add_library(er_host_calibrate ${ER_CALIBRATE_SRC})
 target_link_libraries(er_host_calibrate PUBLIC er_common er_dataset opencv_core opencv_imgproc opencv_calib3d opencv_aruco
                       PRIVATE opencv_imgcodecs)
+# The scale check reads line-laser profiles as reconstruct does (host/reconstruct/profile_frame.h).
+target_link_libraries(er_host_calibrate PRIVATE er_host_reconstruct)
 find_package(Open3D REQUIRED)
 # Global, so targets outside host/ (tests) that link er_host_reconstruct see it too.
 set_target_properties(Open3D::Open3D PROPERTIES IMPORTED_GLOBAL TRUE)

@@ -1,0 +1,185 @@
+#include "host/calibrate/scale_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "host/reconstruct/profile_frame.h"
+
+namespace er {
+namespace {
+
+Pose3 ScannerFromTable(const Dataset& d) {
+  const std::string where = d.dir + "/calibration.json: $.scanner.scanner_from_table";
+  if (!d.calibration.contains("scanner") || !d.calibration["scanner"].contains("scanner_from_table"))
+    throw Error(where + " is missing: the profiles are placed by the calibration", Code::kNotFound);
+  Pose3 cam_from_table;
+  if (Status s = PoseFromJson(d.calibration["scanner"]["scanner_from_table"], cam_from_table, where); !s.ok())
+    throw Error(s.message(), Code::kNotFound);
+  return cam_from_table;
+}
+
+// Every profile point in the table frame, with the name of the laser that drew it.
+struct TablePoints {
+  std::vector<Vec3> points;
+  std::vector<int> laser;           // index into names
+  std::vector<std::string> names;
+  int profiles = 0;
+};
+
+TablePoints ReadTablePoints(const Dataset& d) {
+  std::vector<const FrameTag*> frames;
+  for (const FrameTag* t : d.Frames(Pass::kRange))
+    if (IsProfileFrame(*t)) frames.push_back(t);
+  if (frames.empty())
+    throw Error(d.dir + ": the capture has no line-laser range pass (capture the reference ball with the "
+                        "check profile on a rig whose range_scanner is line-laser)",
+                Code::kNotFound);
+  const Pose3 table_from_cam = ScannerFromTable(d).inverse();
+  TablePoints out;
+  for (const FrameTag* t : frames) {
+    auto it = std::find(out.names.begin(), out.names.end(), t->laser);
+    if (it == out.names.end()) it = out.names.insert(out.names.end(), t->laser);
+    const int laser = static_cast<int>(it - out.names.begin());
+    const LaserProfile p = ReadProfileFrame(d, *t, laser);
+    const Pose3 world_from_table = TableFromWorld(p.angle_deg).inverse();
+    for (const Vec3& x : p.points_cam) {
+      const Vec3 q = world_from_table * (table_from_cam * x);
+      if (!q.allFinite()) continue;
+      out.points.push_back(q);
+      out.laser.push_back(laser);
+    }
+    ++out.profiles;
+  }
+  return out;
+}
+
+// Height above the table top: the plane of the low points when they make one (normal up), else z.
+struct TableTop {
+  bool fitted = false;
+  Vec3 normal = Vec3::UnitZ();
+  double d = 0;
+  double Height(const Vec3& p) const { return normal.dot(p) + d; }
+};
+
+TableTop FindTableTop(const std::vector<Vec3>& points, const ScaleCheckOptions& o) {
+  std::vector<Vec3> low;
+  for (const Vec3& p : points)
+    if (p.z() < o.table_band_m) low.push_back(p);
+  TableTop t;
+  if (low.size() < 100) return t;
+  try {
+    const PlaneFit f = FitPlaneRansac(low, o.table_plane);
+    const double sign = f.normal.z() < 0 ? -1.0 : 1.0;
+    // A plane far from level is the ball's side or a seat, not the table.
+    if (sign * f.normal.z() < std::cos(10.0 * M_PI / 180)) return t;
+    t.fitted = true;
+    t.normal = sign * f.normal;
+    t.d = sign * f.d;
+  } catch (const Error&) {
+    // No plane holds half of the low points: no table in view; z = 0 it is.
+  }
+  return t;
+}
+
+std::vector<LaserSphere> FitEachLaser(const TablePoints& tp, const std::vector<int>& above,
+                                      const SphereFitOptions& o) {
+  std::vector<LaserSphere> out(tp.names.size());
+  std::vector<std::vector<Vec3>> pts(tp.names.size());
+  for (int i : above) pts[static_cast<std::size_t>(tp.laser[i])].push_back(tp.points[i]);
+  for (std::size_t l = 0; l < out.size(); ++l) {
+    out[l].laser = tp.names[l];
+    out[l].points = static_cast<int>(pts[l].size());
+    try {
+      const SphereFit f = FitSphere(pts[l], o);
+      out[l].diameter_mm = 2e3 * f.radius;
+      out[l].centre = f.centre;
+      out[l].rms_mm = f.rms * 1e3;
+    } catch (const Error& e) {
+      out[l].note = e.what();
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Status ScaleCheckOptions::Check() const {
+  if (!(table_margin_m >= 0)) return {Code::kInvalidArgument, "scale check table_margin_m must be >= 0"};
+  if (!(table_band_m > table_margin_m))
+    return {Code::kInvalidArgument, "scale check table_band_m must exceed table_margin_m"};
+  if (!(target_pct > 0)) return {Code::kInvalidArgument, "scale check target_pct must be > 0"};
+  ER_RETURN_IF_ERROR(table_plane.Check());
+  return fit.Check();
+}
+
+nlohmann::json ScaleCheck::ToJson() const {
+  nlohmann::json per = nlohmann::json::array();
+  for (const LaserSphere& l : lasers) {
+    nlohmann::json j = {{"laser", l.laser}, {"points", l.points}};
+    if (l.note.empty()) {
+      j["diameter_mm"] = l.diameter_mm;
+      j["centre_table_m"] = {l.centre.x(), l.centre.y(), l.centre.z()};
+      j["rms_mm"] = l.rms_mm;
+    } else {
+      j["note"] = l.note;
+    }
+    per.push_back(j);
+  }
+  nlohmann::json j = {{"profiles", profiles},
+                      {"points", points},
+                      {"inliers", fit.inliers},
+                      {"table", {{"fitted", table_fitted}, {"height_mm", table_height_mm}, {"tilt_deg", table_tilt_deg}}},
+                      {"diameter_mm", diameter_mm},
+                      {"rms_mm", fit.rms * 1e3},
+                      {"centre_table_m", {fit.centre.x(), fit.centre.y(), fit.centre.z()}},
+                      {"axis_distance_mm", axis_distance_mm},
+                      {"lasers", per},
+                      {"laser_centres_mm", laser_centres_mm},
+                      {"target_pct", target_pct}};
+  if (reference) {
+    j["reference"] = {{"type", ReferenceTypeName(reference->type)}, {"diameter_mm", reference->diameter_mm}};
+    j["error_mm"] = error_mm;
+    j["error_pct"] = error_pct;
+    j["within_target"] = within_target;
+  }
+  return j;
+}
+
+ScaleCheck CheckScale(const Dataset& d, const std::optional<ReferenceObject>& reference,
+                      const ScaleCheckOptions& o) {
+  ThrowIfError(o.Check());
+  const TablePoints tp = ReadTablePoints(d);
+  const TableTop table = FindTableTop(tp.points, o);
+  std::vector<int> above;
+  std::vector<Vec3> points;
+  for (std::size_t i = 0; i < tp.points.size(); ++i)
+    if (table.Height(tp.points[i]) > o.table_margin_m) {
+      above.push_back(static_cast<int>(i));
+      points.push_back(tp.points[i]);
+    }
+  ScaleCheck c;
+  c.profiles = tp.profiles;
+  c.points = static_cast<int>(points.size());
+  c.table_fitted = table.fitted;
+  c.table_height_mm = table.fitted ? -1e3 * table.d / table.normal.z() : 0.0;
+  c.table_tilt_deg = std::acos(std::min(1.0, table.normal.z())) * 180 / M_PI;
+  c.fit = FitSphere(points, o.fit);
+  c.diameter_mm = 2e3 * c.fit.radius;
+  c.axis_distance_mm = 1e3 * c.fit.centre.head<2>().norm();
+  c.lasers = FitEachLaser(tp, above, o.fit);
+  for (std::size_t a = 0; a < c.lasers.size(); ++a)
+    for (std::size_t b = a + 1; b < c.lasers.size(); ++b)
+      if (c.lasers[a].note.empty() && c.lasers[b].note.empty())
+        c.laser_centres_mm = std::max(c.laser_centres_mm, 1e3 * (c.lasers[a].centre - c.lasers[b].centre).norm());
+  c.target_pct = o.target_pct;
+  c.reference = reference;
+  if (reference) {
+    c.error_mm = c.diameter_mm - reference->diameter_mm;
+    c.error_pct = 100.0 * c.error_mm / reference->diameter_mm;
+    c.within_target = std::abs(c.error_pct) <= o.target_pct;
+  }
+  return c;
+}
+
+}  // namespace er
