@@ -82,32 +82,54 @@ TableTop FindTableTop(const std::vector<Vec3>& points, const ScaleCheckOptions& 
   return t;
 }
 
-std::vector<LaserSphere> FitEachLaser(const TablePoints& tp, const std::vector<int>& above,
-                                      const SphereFitOptions& o) {
+// Each laser's table top, and which of its points lie above it.
+std::vector<LaserSphere> FindTableTops(const TablePoints& tp, const ScaleCheckOptions& o, std::vector<int>& above) {
   std::vector<LaserSphere> out(tp.names.size());
-  std::vector<std::vector<Vec3>> pts(tp.names.size());
-  for (int i : above) pts[static_cast<std::size_t>(tp.laser[i])].push_back(tp.points[i]);
   for (std::size_t l = 0; l < out.size(); ++l) {
-    out[l].laser = tp.names[l];
-    out[l].points = static_cast<int>(pts[l].size());
+    std::vector<int> idx;
+    std::vector<Vec3> pts;
+    for (std::size_t i = 0; i < tp.points.size(); ++i)
+      if (tp.laser[i] == static_cast<int>(l)) {
+        idx.push_back(static_cast<int>(i));
+        pts.push_back(tp.points[i]);
+      }
+    const TableTop t = FindTableTop(pts, o);
+    LaserSphere& s = out[l];
+    s.laser = tp.names[l];
+    s.table_fitted = t.fitted;
+    s.table_height_mm = t.fitted ? -1e3 * t.d / t.normal.z() : 0.0;
+    s.table_tilt_deg = std::acos(std::min(1.0, t.normal.z())) * 180 / M_PI;
+    for (int i : idx)
+      if (t.Height(tp.points[i]) > o.table_margin_m) {
+        above.push_back(i);
+        ++s.points;
+      }
+  }
+  std::sort(above.begin(), above.end());
+  return out;
+}
+
+void FitEachLaser(const TablePoints& tp, const std::vector<int>& above, const SphereFitOptions& o,
+                  std::vector<LaserSphere>& lasers) {
+  std::vector<std::vector<Vec3>> pts(lasers.size());
+  for (int i : above) pts[static_cast<std::size_t>(tp.laser[i])].push_back(tp.points[i]);
+  for (std::size_t l = 0; l < lasers.size(); ++l) {
     try {
       const SphereFit f = FitSphere(pts[l], o);
-      out[l].diameter_mm = 2e3 * f.radius;
-      out[l].centre = f.centre;
-      out[l].rms_mm = f.rms * 1e3;
+      lasers[l].diameter_mm = 2e3 * f.radius;
+      lasers[l].centre = f.centre;
+      lasers[l].rms_mm = f.rms * 1e3;
     } catch (const Error& e) {
-      out[l].note = e.what();
+      lasers[l].note = e.what();
     }
   }
-  return out;
 }
 
 }  // namespace
 
 Status ScaleCheckOptions::Check() const {
   if (!(table_margin_m >= 0)) return {Code::kInvalidArgument, "scale check table_margin_m must be >= 0"};
-  if (!(table_band_m > table_margin_m))
-    return {Code::kInvalidArgument, "scale check table_band_m must exceed table_margin_m"};
+  if (!(table_band_m > 0)) return {Code::kInvalidArgument, "scale check table_band_m must be > 0"};
   if (!(target_pct > 0)) return {Code::kInvalidArgument, "scale check target_pct must be > 0"};
   ER_RETURN_IF_ERROR(table_plane.Check());
   return fit.Check();
@@ -116,7 +138,10 @@ Status ScaleCheckOptions::Check() const {
 nlohmann::json ScaleCheck::ToJson() const {
   nlohmann::json per = nlohmann::json::array();
   for (const LaserSphere& l : lasers) {
-    nlohmann::json j = {{"laser", l.laser}, {"points", l.points}};
+    nlohmann::json j = {{"laser", l.laser},
+                        {"table", {{"fitted", l.table_fitted}, {"height_mm", l.table_height_mm},
+                                   {"tilt_deg", l.table_tilt_deg}}},
+                        {"points", l.points}};
     if (l.note.empty()) {
       j["diameter_mm"] = l.diameter_mm;
       j["centre_table_m"] = {l.centre.x(), l.centre.y(), l.centre.z()};
@@ -129,7 +154,6 @@ nlohmann::json ScaleCheck::ToJson() const {
   nlohmann::json j = {{"profiles", profiles},
                       {"points", points},
                       {"inliers", fit.inliers},
-                      {"table", {{"fitted", table_fitted}, {"height_mm", table_height_mm}, {"tilt_deg", table_tilt_deg}}},
                       {"diameter_mm", diameter_mm},
                       {"rms_mm", fit.rms * 1e3},
                       {"centre_table_m", {fit.centre.x(), fit.centre.y(), fit.centre.z()}},
@@ -150,24 +174,17 @@ ScaleCheck CheckScale(const Dataset& d, const std::optional<ReferenceObject>& re
                       const ScaleCheckOptions& o) {
   ThrowIfError(o.Check());
   const TablePoints tp = ReadTablePoints(d);
-  const TableTop table = FindTableTop(tp.points, o);
-  std::vector<int> above;
-  std::vector<Vec3> points;
-  for (std::size_t i = 0; i < tp.points.size(); ++i)
-    if (table.Height(tp.points[i]) > o.table_margin_m) {
-      above.push_back(static_cast<int>(i));
-      points.push_back(tp.points[i]);
-    }
   ScaleCheck c;
+  std::vector<int> above;
+  c.lasers = FindTableTops(tp, o, above);
+  std::vector<Vec3> points;
+  for (int i : above) points.push_back(tp.points[i]);
   c.profiles = tp.profiles;
   c.points = static_cast<int>(points.size());
-  c.table_fitted = table.fitted;
-  c.table_height_mm = table.fitted ? -1e3 * table.d / table.normal.z() : 0.0;
-  c.table_tilt_deg = std::acos(std::min(1.0, table.normal.z())) * 180 / M_PI;
   c.fit = FitSphere(points, o.fit);
   c.diameter_mm = 2e3 * c.fit.radius;
   c.axis_distance_mm = 1e3 * c.fit.centre.head<2>().norm();
-  c.lasers = FitEachLaser(tp, above, o.fit);
+  FitEachLaser(tp, above, o.fit, c.lasers);
   for (std::size_t a = 0; a < c.lasers.size(); ++a)
     for (std::size_t b = a + 1; b < c.lasers.size(); ++b)
       if (c.lasers[a].note.empty() && c.lasers[b].note.empty())

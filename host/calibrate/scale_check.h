@@ -22,8 +22,9 @@ namespace er {
 struct ScaleCheckOptions {
   // Points at or below this height above the table top belong to it (or to the ball's seat).
   double table_margin_m = 0.0005;
-  // The table top is found as the plane of the points below this height (table frame): a
-  // calibration that is off lifts or tilts it, and the margin is then kept above the plane found.
+  // The table top is found, per laser, as the plane of its points below this height (table
+  // frame): a calibration that is off lifts or tilts it, each laser by its own error, and the
+  // margin is then kept above the plane that laser's points make.
   double table_band_m = 0.005;
   PlaneFitOptions table_plane;      // its RANSAC (0.5 mm inliers)
   double target_pct = 0.1;          // the diameter's error the rig aims to stay within
@@ -31,10 +32,13 @@ struct ScaleCheckOptions {
   Status Check() const;
 };
 
-// One laser's points alone: where it puts the ball.
+// One laser's points alone: where it puts the table top and the ball.
 struct LaserSphere {
   std::string laser;                // the line name of the tag
-  int points = 0;
+  bool table_fitted = false;        // its table top found as a plane (else z = 0 is assumed)
+  double table_height_mm = 0;       // the plane's height on the axis in the calibration's table frame
+  double table_tilt_deg = 0;        // its tilt from the table frame's x-y plane
+  int points = 0;                   // above its table top
   double diameter_mm = 0;           // 0 when its points do not fit a sphere
   Vec3 centre = Vec3::Zero();       // table frame, metres
   double rms_mm = 0;
@@ -44,9 +48,6 @@ struct LaserSphere {
 struct ScaleCheck {
   int profiles = 0;                 // line-laser profiles read
   int points = 0;                   // their points above the table top
-  bool table_fitted = false;        // the table top found as a plane (else z = 0 is assumed)
-  double table_height_mm = 0;       // its height on the axis in the calibration's table frame
-  double table_tilt_deg = 0;        // its tilt from the table frame's x-y plane
   SphereFit fit;                    // all lasers together, table frame (the rig's world at angle 0)
   double diameter_mm = 0;
   double axis_distance_mm = 0;      // the ball's centre from the table's axis

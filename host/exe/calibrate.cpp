@@ -91,12 +91,12 @@ void PrintScaleCheck(const ScaleCheck& c) {
               c.profiles, c.points, c.fit.inliers, c.fit.rms * 1e3);
   std::printf("centre %.2f mm from the table axis, %.2f mm above the table frame's origin\n", c.axis_distance_mm,
               c.fit.centre.z() * 1e3);
-  if (c.table_fitted)
-    std::printf("table top at %+.3f mm on the axis, tilted %.3f deg (0 and 0 on a true calibration)\n",
-                c.table_height_mm, c.table_tilt_deg);
-  else
-    std::printf("table top not found as a plane: taken at z = 0\n");
   for (const LaserSphere& l : c.lasers) {
+    if (l.table_fitted)
+      std::printf("  %s: table top at %+.3f mm on the axis, tilted %.3f deg (0 and 0 on a true calibration)\n",
+                  l.laser.c_str(), l.table_height_mm, l.table_tilt_deg);
+    else
+      std::printf("  %s: table top not found as a plane, taken at z = 0\n", l.laser.c_str());
     if (l.note.empty())
       std::printf("  %s alone: %d points, diameter %.4f mm, rms %.4f mm, centre (%.3f, %.3f, %.3f) mm\n",
                   l.laser.c_str(), l.points, l.diameter_mm, l.rms_mm, l.centre.x() * 1e3, l.centre.y() * 1e3,
@@ -157,8 +157,9 @@ int RunCalibrate(int argc, char** argv) {
                "written) when fewer than --min-views views are usable or their tilts leave the focal length "
                "undetermined. --print-board: writes the board as an SVG at true scale instead. --check: measures "
                "a reference ball in a capture's line-laser range pass (profile check) with the calibration "
-               "the capture ran with: the points more than --table-margin-mm above the table top (the plane "
-               "of the points below 5 mm, so a calibration that lifts it is seen; z = 0 when there is none), "
+               "the capture ran with: the points more than --table-margin-mm above the table top (per laser, "
+               "the plane of its points below 5 mm, so a calibration that lifts it is seen; z = 0 when there "
+               "is none), "
                "a sphere fitted (algebraic, then Gauss-Newton rejecting points beyond 3 sigma), its "
                "diameter against --reference's, the fit's rms, the centre's distance from the table axis, "
                "and each laser's ball alone (lasers that disagree draw two); says recalibrate when the "

@@ -122,13 +122,15 @@ TEST(ScaleCheck, TheTrueCalibrationMeasuresTheBall) {
   // A pixel is about 1.3 mm on the ball; the stripe's peak is found to a fifth of one.
   EXPECT_LT(j["rms_mm"].get<double>(), 0.3);
   // The table top where the calibration says, the ball 3.6 mm off the axis, its centre 20 mm up.
-  EXPECT_TRUE(j["table"]["fitted"].get<bool>());
-  EXPECT_NEAR(j["table"]["height_mm"].get<double>(), 0.0, 0.05);
   EXPECT_NEAR(j["axis_distance_mm"].get<double>(), std::hypot(3.0, 2.0), 0.1);
   EXPECT_NEAR(j["centre_table_m"][2].get<double>(), 0.02, 1e-4);
   // Each laser alone, on half the points, finds the same ball.
   ASSERT_EQ(j["lasers"].size(), 2u);
-  for (const nlohmann::json& l : j["lasers"]) EXPECT_NEAR(l["diameter_mm"].get<double>(), kDiameterMm, 0.08) << l;
+  for (const nlohmann::json& l : j["lasers"]) {
+    EXPECT_NEAR(l["diameter_mm"].get<double>(), kDiameterMm, 0.08) << l;
+    EXPECT_TRUE(l["table"]["fitted"].get<bool>()) << l;
+    EXPECT_NEAR(l["table"]["height_mm"].get<double>(), 0.0, 0.05) << l;
+  }
   EXPECT_LT(j["laser_centres_mm"].get<double>(), 0.15);
 }
 
@@ -151,8 +153,10 @@ TEST(ScaleCheck, LaserPlanesOneMillimetreOffShowAsAWrongSize) {
   EXPECT_GT(std::abs(j["error_pct"].get<double>()), 0.1);
   EXPECT_FALSE(j["within_target"].get<bool>());
   // The table top rises out of the 0.5 mm margin: found as a plane, it is still left out.
-  EXPECT_TRUE(j["table"]["fitted"].get<bool>());
-  EXPECT_GT(j["table"]["height_mm"].get<double>(), 0.5);
+  for (const nlohmann::json& l : j["lasers"]) {
+    EXPECT_TRUE(l["table"]["fitted"].get<bool>()) << l;
+    EXPECT_GT(std::abs(l["table"]["height_mm"].get<double>()), 0.5) << l;
+  }
   EXPECT_NEAR(j["diameter_mm"].get<double>(), kDiameterMm, 1.0);
   std::string out, err;
   ASSERT_EQ(RunCmd(kEtex + " calibrate --check " + cap.dataset + " --reference " + kReference, &out, &err), 0)
