@@ -26,7 +26,7 @@ const TriMesh& DefaultMesh() {
   return mesh;
 }
 
-// One kind of scene object: what sim.object names, and how it is made from the sim section.
+// A scene object as built: its mesh and its paint.
 struct SceneObject {
   TriMesh mesh;
   std::unique_ptr<SurfaceTexture> texture;

@@ -67,6 +67,7 @@ TableTop FindTableTop(const std::vector<Vec3>& points, const ScaleCheckOptions& 
   for (const Vec3& p : points)
     if (p.z() < o.table_band_m) low.push_back(p);
   TableTop t;
+  // Fewer low points than a table in view gives (thousands): too few to tell it from the ball's foot.
   if (low.size() < 100) return t;
   try {
     const PlaneFit f = FitPlaneRansac(low, o.table_plane);
