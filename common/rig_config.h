@@ -88,9 +88,10 @@ struct RangeScannerConfig {
   double peak_threshold = 20.0;     // line-laser: least on-minus-off difference (0-255) of a peak
   int peak_window = 3;              // line-laser: pixels either side of the maximum in the centroid
   // line-laser: peaks kept per image row (column), brightest first and more than 2 * peak_window
-  // apart: a sheet lights two surfaces in one row where a part (a handle) stands in front of
-  // another, and one peak a row loses the dimmer. 1..kMaxStripePeaks.
-  int peaks_per_line = 1;
+  // apart: a sheet lights two surfaces in one row where a part (a handle, a tail) stands in front
+  // of another; with one peak a row the kept point jumps between the two from row to row, and
+  // the thinner part's points go as outliers. 1..kMaxStripePeaks.
+  int peaks_per_line = 2;
 };
 
 struct LightConfig {

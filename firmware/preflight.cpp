@@ -127,22 +127,34 @@ Status PreflightOptions::Check() const {
 
 ScanSize EstimateScanSize(const RigConfig& config, const ProfileConfig& profile) {
   ScanSize size;
+  const RangeScannerConfig& rs = config.range_scanner;
   const std::uint64_t colour = static_cast<std::uint64_t>(config.camera.width) *
                                    static_cast<std::uint64_t>(config.camera.height) * 3 +
                                kMessageOverhead;
-  const std::uint64_t range = static_cast<std::uint64_t>(config.range_scanner.rows) *
-                                  static_cast<std::uint64_t>(config.range_scanner.cols) *
-                                  kRangeBytesPerCell +
-                              kRangeHeader + kMessageOverhead;
+  // A range stop: a line-laser scanner gives one profile per laser (an entry per image row, or
+  // column, and peak), a range finder one grid.
+  const bool line_laser = rs.backend == "line-laser";
+  const std::uint64_t range_frames = line_laser ? rs.lasers.size() : 1;
+  const std::uint64_t range_cells =
+      line_laser ? static_cast<std::uint64_t>(rs.stripe == "horizontal" ? config.camera.width : config.camera.height) *
+                       static_cast<std::uint64_t>(rs.peaks_per_line)
+                 : static_cast<std::uint64_t>(rs.rows) * static_cast<std::uint64_t>(rs.cols);
+  const std::uint64_t range = range_cells * kRangeBytesPerCell + kRangeHeader + kMessageOverhead;
   for (const PassConfig& p : profile.passes) {
     const std::uint64_t stops = static_cast<std::uint64_t>(p.count);
+    const std::uint64_t lights = std::max<std::size_t>(1, p.lights.size());
     if (p.pass == "range") {
-      size.frames += stops;
-      size.bytes += stops * range;
-    } else {
-      const std::uint64_t n = stops * std::max<std::size_t>(1, p.lights.size());
+      size.frames += stops * range_frames;
+      size.bytes += stops * range_frames * range;
+    } else if (p.pass == "calibration") {
+      // Per board tilt and stop: a frame under each light, and one per laser (under the first).
+      const std::uint64_t lasers = rs.lasers.size();
+      const std::uint64_t n = stops * static_cast<std::uint64_t>(std::max(1, p.board_tilts)) * (lights + lasers);
       size.frames += n;
       size.bytes += n * colour;
+    } else {
+      size.frames += stops * lights;
+      size.bytes += stops * lights * colour;
     }
   }
   size.bytes += 2 * kMessageOverhead;  // session start and end

@@ -31,7 +31,7 @@ struct LineLaserOptions {
   bool vertical_stripe = true;        // one peak per image row (else per image column)
   double peak_threshold = 20.0;       // least on-minus-off difference (0-255) of a peak
   int peak_window = 3;                // pixels either side of the maximum in the centroid
-  int peaks_per_line = 1;             // stripe peaks kept per image row (column): the grid's columns
+  int peaks_per_line = 2;             // stripe peaks kept per image row (column): the grid's columns
   std::vector<LaserPlane> lasers;     // in the order their profiles are taken
   Intrinsics camera;                  // calibrated colour camera (scaled to the frame size)
   Pose3 scanner_from_cam = Pose3::Identity();  // the profiles' frame

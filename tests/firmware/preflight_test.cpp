@@ -17,6 +17,7 @@
 #include "common/range_scan.h"
 #include "common/wire.h"
 #include "test_util.h"
+#include "tests/support/small_sim_json.h"
 
 extern char** environ;
 
@@ -44,9 +45,10 @@ std::uint64_t RealColourBytes(const RigConfig& c) {
   return EncodePrefix(MessageType::kFrame, t.ToJson().dump(), px).size() + px.size();
 }
 
+// A line-laser profile: an entry per image row and peak (sim.json's range pass).
 std::uint64_t RealRangeBytes(const RigConfig& c) {
   RangeScan scan;
-  scan.Resize(c.range_scanner.rows, c.range_scanner.cols);
+  scan.Resize(c.camera.height, c.range_scanner.peaks_per_line);
   std::fill(scan.valid.begin(), scan.valid.end(), 1);
   const std::vector<std::uint8_t> ply = RangeScanPlyBytes(scan);
   FrameTag t;
@@ -56,16 +58,26 @@ std::uint64_t RealRangeBytes(const RigConfig& c) {
 
 TEST(Preflight, ScanSizeBoundsTheRealMessagesTightly) {
   const RigConfig c = Sim();
+  ASSERT_EQ(c.range_scanner.backend, "line-laser");
   const ScanSize size = EstimateScanSize(c, c.profiles.at("default"));
-  EXPECT_EQ(size.frames, 12u + 120u);
-  const double real = 12.0 * RealRangeBytes(c) + 120.0 * RealColourBytes(c);
+  // 400 stops, a profile per laser at each.
+  EXPECT_EQ(size.frames, 800u + 120u);
+  const double real = 800.0 * RealRangeBytes(c) + 120.0 * RealColourBytes(c);
   EXPECT_GE(static_cast<double>(size.bytes), real);
   EXPECT_LE(static_cast<double>(size.bytes), real * 1.05);
   // Two lights: the colour pass runs twice.
   const ScanSize two = EstimateScanSize(c, c.profiles.at("two-lights"));
-  EXPECT_EQ(two.frames, 12u + 240u);
+  EXPECT_EQ(two.frames, 800u + 240u);
   EXPECT_NEAR(static_cast<double>(two.bytes - size.bytes), 120.0 * RealColourBytes(c),
               120.0 * 8192);
+  // The calibration sweep: per tilt and stop, a frame under each light and one per laser.
+  const ScanSize cal = EstimateScanSize(c, c.profiles.at("calibrate"));
+  EXPECT_EQ(cal.frames, 37u * 2u * (2u + 2u));
+  EXPECT_NEAR(static_cast<double>(cal.bytes), 296.0 * RealColourBytes(c), 296.0 * 8192);
+  // A range finder: one grid a stop.
+  RigConfig dense = test::SimRigConfig();
+  const ScanSize grid = EstimateScanSize(dense, dense.profiles.at("default"));
+  EXPECT_EQ(grid.frames, 12u + 120u);
 }
 
 TEST(Preflight, SpoolRoomPassesOrNamesTheSpoolDir) {
@@ -146,7 +158,7 @@ TEST(Preflight, AMissingDeviceFailsItsCheckAndTheOthersStillRun) {
   const std::vector<PreflightCheck> checks = RunPreflight(c, PreflightOptions{}, clock);
   int failed = 0;
   for (const PreflightCheck& k : checks) {
-    if (k.ok) continue;
+    if (k.ok || k.name == "range scanner") continue;  // the line lasers' camera is the one missing
     ++failed;
     EXPECT_EQ(k.name, "camera");
     EXPECT_NE(k.detail.find("$.camera"), std::string::npos);

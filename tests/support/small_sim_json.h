@@ -39,8 +39,15 @@ inline void CalibrateLensJson(nlohmann::json& j) {
 }
 
 // The paper's laser range finder in place of sim.json's line lasers: the simulator's dense range
-// scanner (320x240 grids, f 420 px) at its true pose, calibrated.
+// scanner (320x240 grids, f 420 px) at its true pose, calibrated; it sees a whole view a stop, so
+// every range pass takes 12 stops of 30 degrees.
 inline void DenseRangeScannerJson(nlohmann::json& j) {
+  for (auto& [name, profile] : j["profiles"].items())
+    for (nlohmann::json& pass : profile["passes"])
+      if (pass["pass"] == "range") {
+        pass["count"] = 12;
+        pass["step_deg"] = 30.0;
+      }
   const int cols = j["range_scanner"]["cols"], rows = j["range_scanner"]["rows"];
   j["range_scanner"]["backend"] = "sim";
   const Intrinsics dense = Intrinsics{320, 240, 420.0, 420.0, 160.0, 120.0}.Scaled(cols, rows);
