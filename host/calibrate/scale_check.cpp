@@ -9,16 +9,6 @@
 namespace er {
 namespace {
 
-Pose3 ScannerFromTable(const Dataset& d) {
-  const std::string where = d.dir + "/calibration.json: $.scanner.scanner_from_table";
-  if (!d.calibration.contains("scanner") || !d.calibration["scanner"].contains("scanner_from_table"))
-    throw Error(where + " is missing: the profiles are placed by the calibration", Code::kNotFound);
-  Pose3 cam_from_table;
-  if (Status s = PoseFromJson(d.calibration["scanner"]["scanner_from_table"], cam_from_table, where); !s.ok())
-    throw Error(s.message(), Code::kNotFound);
-  return cam_from_table;
-}
-
 // Every profile point in the table frame, with the name of the laser that drew it.
 struct TablePoints {
   std::vector<Vec3> points;
@@ -35,19 +25,17 @@ TablePoints ReadTablePoints(const Dataset& d) {
     throw Error(d.dir + ": the capture has no line-laser range pass (capture the reference ball with the "
                         "check profile on a rig whose range_scanner is line-laser)",
                 Code::kNotFound);
-  const Pose3 table_from_cam = ScannerFromTable(d).inverse();
+  Pose3 cam_from_table;
+  if (Status s = ProfilePlacement(d, cam_from_table); !s.ok()) throw Error(s.message(), Code::kNotFound);
+  const Pose3 table_from_cam = cam_from_table.inverse();
   TablePoints out;
-  for (const FrameTag* t : frames) {
-    auto it = std::find(out.names.begin(), out.names.end(), t->laser);
-    if (it == out.names.end()) it = out.names.insert(out.names.end(), t->laser);
-    const int laser = static_cast<int>(it - out.names.begin());
-    const LaserProfile p = ReadProfileFrame(d, *t, laser);
+  for (const LaserProfile& p : ReadProfileFrames(d, frames, out.names)) {
     const Pose3 world_from_table = TableFromWorld(p.angle_deg).inverse();
     for (const Vec3& x : p.points_cam) {
       const Vec3 q = world_from_table * (table_from_cam * x);
       if (!q.allFinite()) continue;
       out.points.push_back(q);
-      out.laser.push_back(laser);
+      out.laser.push_back(p.laser);
     }
     ++out.profiles;
   }

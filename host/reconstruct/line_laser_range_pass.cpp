@@ -1,6 +1,5 @@
 // The line-laser kind of range pass: profiles placed by the calibration's cam_from_table
 // (reconstruct.h ReconstructProfiles), the mesh in the rig's world.
-#include <algorithm>
 
 #include "common/log.h"
 #include "host/reconstruct/profile_frame.h"
@@ -17,19 +16,10 @@ class LineLaserPass final : public RangePassKind {
   RangePassOutput Reconstruct(const Dataset& d, ReconstructOptions& o) const override {
     // The profiles are in the scanner frame, placed by scanner_from_table (a line-laser rig's
     // scanner frame is its camera's, so the normals face the camera that saw each point).
-    const std::string where = d.dir + "/calibration.json: $.scanner.scanner_from_table";
-    if (!d.calibration.contains("scanner") || !d.calibration["scanner"].contains("scanner_from_table"))
-      throw Error(where + " is missing: line-laser profiles are placed by the calibration",
-                  Code::kInvalidArgument);
     Pose3 cam_from_table;
-    ThrowIfError(PoseFromJson(d.calibration["scanner"]["scanner_from_table"], cam_from_table, where));
-    std::vector<LaserProfile> profiles;
+    ThrowIfError(ProfilePlacement(d, cam_from_table));
     std::vector<std::string> lasers;  // index = the laser's index in the pass, first seen first
-    for (const FrameTag* t : d.Frames(Pass::kRange)) {
-      auto it = std::find(lasers.begin(), lasers.end(), t->laser);
-      if (it == lasers.end()) it = lasers.insert(lasers.end(), t->laser);
-      profiles.push_back(ReadProfileFrame(d, *t, static_cast<int>(it - lasers.begin())));
-    }
+    const std::vector<LaserProfile> profiles = ReadProfileFrames(d, d.Frames(Pass::kRange), lasers);
     Log("reconstruct")->info("{} line-laser profiles read", profiles.size());
     RangePassOutput out;
     out.world_is_table = true;

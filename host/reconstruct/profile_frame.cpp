@@ -1,5 +1,7 @@
 #include "host/reconstruct/profile_frame.h"
 
+#include <algorithm>
+
 #include "common/stripe_peak.h"
 
 namespace er {
@@ -22,6 +24,24 @@ LaserProfile ProfileFromScan(const RangeScan& scan, double angle_deg, int laser)
     p.intensity.push_back(i < scan.reflectance.size() ? scan.reflectance[i] : 0.0f);
   }
   return p;
+}
+
+Status ProfilePlacement(const Dataset& d, Pose3& cam_from_table) {
+  const std::string where = d.dir + "/calibration.json: $.scanner.scanner_from_table";
+  if (!d.calibration.contains("scanner") || !d.calibration["scanner"].contains("scanner_from_table"))
+    return {Code::kInvalidArgument, where + " is missing: line-laser profiles are placed by the calibration"};
+  return PoseFromJson(d.calibration["scanner"]["scanner_from_table"], cam_from_table, where);
+}
+
+std::vector<LaserProfile> ReadProfileFrames(const Dataset& d, const std::vector<const FrameTag*>& frames,
+                                            std::vector<std::string>& lasers) {
+  std::vector<LaserProfile> out;
+  for (const FrameTag* t : frames) {
+    auto it = std::find(lasers.begin(), lasers.end(), t->laser);
+    if (it == lasers.end()) it = lasers.insert(lasers.end(), t->laser);
+    out.push_back(ReadProfileFrame(d, *t, static_cast<int>(it - lasers.begin())));
+  }
+  return out;
 }
 
 LaserProfile ReadProfileFrame(const Dataset& d, const FrameTag& t, int laser) {
