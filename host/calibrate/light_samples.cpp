@@ -5,14 +5,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "common/srgb.h"
 #include "host/calibrate/board_cv.h"
 
 namespace er {
-namespace {
-
-double SrgbDecode(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
-
-}  // namespace
 
 Status LightSampleOptions::Check() const {
   if (stride_px < 1) return {Code::kInvalidArgument, "stride_px: at least 1"};
@@ -48,7 +44,7 @@ ShadingSampler::ShadingSampler(const BoardSpec& b, const Intrinsics& k, const Li
   for (int y = 0; y < k.height; ++y)
     for (int x = 0; x < k.width; ++x)
       rays_[static_cast<std::size_t>(y) * k.width + x] = k.Unproject(x + 0.5, y + 0.5).cast<float>();
-  for (int v = 0; v < 256; ++v) linear_[v] = SrgbDecode(v / 255.0);
+  for (int v = 0; v < 256; ++v) linear_[v] = SrgbToLinear255(static_cast<float>(v));
 }
 
 std::vector<ShadingSample> ShadingSampler::Sample(const cv::Mat& bgr, const Pose3& cam_from_board,

@@ -14,15 +14,6 @@ LightSumSpace ParseLightSumSpace(const std::string& name) {
 
 const char* LightSumSpaceName(LightSumSpace s) { return s == LightSumSpace::kLinear ? "linear" : "values"; }
 
-float SrgbToLinear255(float v) {
-  v /= 255.0f;
-  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
-
-float LinearToSrgb255(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  return 255.0f * (c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f);
-}
 
 SynthImage SumImages(const std::vector<SynthImage>& images, const std::vector<double>& weights,
                      LightSumSpace space) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "common/srgb.h"
 #include "common/geometry.h"
 #include "host/synth/render_view.h"
 #include "host/synth/synth_model.h"
@@ -43,8 +44,5 @@ SynthImage RenderLightSum(const SynthModel& m, const Pose3& cam_from_world, cons
                           const std::vector<const CoefficientSource*>& coefficients,
                           LightSumSpace space = LightSumSpace::kLinear, const RenderOptions& options = {});
 
-// The 8-bit sRGB transfer (the camera's encoding) and its inverse, 0..255 <-> 0..1 linear.
-float SrgbToLinear255(float v);
-float LinearToSrgb255(float linear);
 
 }  // namespace er

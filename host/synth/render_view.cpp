@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "common/srgb.h"
 #include "host/cells/parallel.h"
 #include "host/cells/ycrcb.h"
 
@@ -31,19 +32,6 @@ bool CapturedPoseCoefficients::Row(const SynthModel& m, std::size_t cell, std::v
   for (int i = 0; i < k; ++i) g[i] = c.basis.G(static_cast<Eigen::Index>(row), i);
   return true;
 }
-
-namespace {
-
-float SrgbToLinear(float v) {
-  v /= 255.0f;
-  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
-float LinearToSrgb(float v) {
-  v = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-  return 255.0f * v;
-}
-
-}  // namespace
 
 SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const Intrinsics& K,
                       const CoefficientSource& coefficients, const RenderOptions& options) {
@@ -221,14 +209,14 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
       std::uint8_t src = kPixelBackground;
       colour(sub_face[q], sub_bary[2 * q], sub_bary[2 * q + 1], rgb, src);
       source = std::max(source, src);
-      for (int k = 0; k < 3; ++k) sum[k] += SrgbToLinear(rgb[k]);
+      for (int k = 0; k < 3; ++k) sum[k] += SrgbToLinear255(rgb[k]);
       ++hits;
     }
     out.alpha[p] = static_cast<std::uint8_t>(std::lround(255.0 * hits / static_cast<double>(S2)));
     out.source[p] = source;
     std::uint8_t* o = out.rgb.At(static_cast<int>(p % W), static_cast<int>(p / W));
     for (int k = 0; k < 3; ++k)
-      o[k] = static_cast<std::uint8_t>(std::lround(std::clamp(LinearToSrgb(sum[k] / static_cast<float>(S2)), 0.0f, 255.0f)));
+      o[k] = static_cast<std::uint8_t>(std::lround(std::clamp(LinearToSrgb255(sum[k] / static_cast<float>(S2)), 0.0f, 255.0f)));
   });
   return out;
 }
