@@ -1,8 +1,8 @@
 # er_common: what both programs share and the board build needs (no OpenCV, no host libraries).
 file(GLOB ER_COMMON_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(ER_DATASET_SRC ${ER_COMMON_SRC})
-list(FILTER ER_COMMON_SRC EXCLUDE REGEX "/(dataset[a-z_]*|poses|image_io)\\.cpp$")
-list(FILTER ER_DATASET_SRC INCLUDE REGEX "/(dataset[a-z_]*|poses|image_io)\\.cpp$")
+list(FILTER ER_COMMON_SRC EXCLUDE REGEX "/(dataset[a-z_]*|poses|image_io|frame_photometry)\\.cpp$")
+list(FILTER ER_DATASET_SRC INCLUDE REGEX "/(dataset[a-z_]*|poses|image_io|frame_photometry)\\.cpp$")
 
 add_library(er_common ${ER_COMMON_SRC})
 target_link_libraries(er_common

@@ -21,6 +21,26 @@ bool ParsePass(const std::string& s, Pass& out) {
   return false;
 }
 
+const char* SubjectName(Subject s) {
+  switch (s) {
+    case Subject::kNone: return "none";
+    case Subject::kBoard: return "board";
+    case Subject::kWhiteCard: return "white-card";
+    case Subject::kBackdrop: return "backdrop";
+  }
+  return "?";
+}
+
+bool ParseSubject(const std::string& s, Subject& out) {
+  for (Subject k : {Subject::kNone, Subject::kBoard, Subject::kWhiteCard, Subject::kBackdrop}) {
+    if (s == SubjectName(k)) {
+      out = k;
+      return true;
+    }
+  }
+  return false;
+}
+
 nlohmann::json FrameTag::ToJson() const {
   return {{"session_id", session_id},
           {"seq", seq},
@@ -29,6 +49,7 @@ nlohmann::json FrameTag::ToJson() const {
           {"laser_on", laser_on},
           {"laser", laser},
           {"board_tilt", board_tilt},
+          {"subject", SubjectName(subject)},
           {"step_index", step_index},
           {"commanded_angle_deg", commanded_angle_deg},
           {"measured_angle_deg", measured_angle_deg},
@@ -87,6 +108,12 @@ Status FrameTag::FromJson(const nlohmann::json& j, FrameTag& out) {
   if (!t.laser.empty() && !t.laser_on)
     return {Code::kInvalidArgument, "tag.laser: names a laser, but laser_on is false"};
   if (t.board_tilt < -1) return {Code::kInvalidArgument, "tag.board_tilt: expected -1 or an index"};
+  std::string subject;
+  ER_RETURN_IF_ERROR(Get(j, "subject", subject));
+  if (!ParseSubject(subject, t.subject))
+    return {Code::kInvalidArgument, "tag.subject: expected none, board, white-card or backdrop, got " + subject};
+  if (t.pass != Pass::kCalibration && t.subject != Subject::kNone)
+    return {Code::kInvalidArgument, "tag.subject: only a calibration frame has a subject"};
   ER_RETURN_IF_ERROR(Get(j, "step_index", t.step_index));
   ER_RETURN_IF_ERROR(Get(j, "commanded_angle_deg", t.commanded_angle_deg));
   ER_RETURN_IF_ERROR(Get(j, "measured_angle_deg", t.measured_angle_deg));

@@ -15,6 +15,13 @@ enum class Pass { kRange, kColour, kCalibration };
 const char* PassName(Pass p);  // "range", "colour", "calibration"
 bool ParsePass(const std::string& s, Pass& out);
 
+// What a calibration pass images: the board (intrinsics, axis, laser planes, lights), a white
+// card filling the view (the camera's response, white balance and vignetting) or the empty
+// table (the backdrop the object's masks are cut against). kNone: not a calibration frame.
+enum class Subject { kNone, kBoard, kWhiteCard, kBackdrop };
+const char* SubjectName(Subject s);  // "none", "board", "white-card", "backdrop"
+bool ParseSubject(const std::string& s, Subject& out);
+
 struct FrameTag {
   std::string session_id;           // one per scan sequence, e.g. "20261213T131700Z-3f2a"
   std::uint64_t seq = 0;            // per session, unique, increasing; 0 is the session record
@@ -23,6 +30,7 @@ struct FrameTag {
   bool laser_on = false;
   std::string laser;                // the line of the laser that was on ($.range_scanner.lasers); "" when none or unknown
   int board_tilt = -1;              // calibration: index of the board's tilt (sim.board.tilts_deg); -1 when no board
+  Subject subject = Subject::kNone; // calibration: what the person set up for the pass
   int step_index = 0;               // index of the table stop within the pass
   double commanded_angle_deg = 0;   // where the table was told to go
   double measured_angle_deg = 0;    // where the table says it is (encoder, step count or board)

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "common/json_reader.h"
+#include "common/srgb.h"
 
 namespace er {
 namespace {
@@ -165,6 +166,16 @@ void ReadSim(JsonReader& r, SimConfig& s, Problems& p) {
     });
     s.board = b;
   }
+  if (const nlohmann::json* person = r.Raw("person")) {
+    bool ok = person->is_array();
+    for (const auto& e : ok ? *person : nlohmann::json::array()) {
+      Subject subject = Subject::kNone;
+      ok = ok && e.is_string() && ParseSubject(e.get<std::string>(), subject) && subject != Subject::kNone;
+      if (ok) s.person.push_back(subject);
+    }
+    if (!ok) r.Fail("person", "expected an array of \"board\", \"white-card\" or \"backdrop\"");
+  }
+  r.Object("photometry", [&](JsonReader& pr) { ReadSimPhotometry(pr, s.photometry); });
   s.ambient = r.Number("ambient", s.ambient, 0, 1);
   s.specular = r.Number("specular", s.specular, 0, 10);
   s.shininess = r.Number("shininess", s.shininess, 1, 10000);
@@ -213,6 +224,20 @@ void ReadPass(JsonReader& r, PassConfig& pc) {
   }
   pc.board_tilts = static_cast<int>(r.Integer("board_tilts", pc.board_tilts, 0, 100));
   if (pc.pass != "calibration" && pc.board_tilts > 0) r.Fail("board_tilts", "only a calibration pass changes the board");
+  if (pc.pass == "calibration") {
+    const std::string subject = r.Enum("subject", "board", {"board", "white-card", "backdrop"});
+    ParseSubject(subject, pc.subject);
+    if (pc.subject != Subject::kBoard && pc.board_tilts > 0)
+      r.Fail("board_tilts", "only a pass of the board changes its tilt");
+  }
+  if (r.Has("exposures")) {
+    pc.exposures = r.Numbers("exposures", {});
+    if (pc.pass != "calibration" || pc.subject != Subject::kWhiteCard)
+      r.Fail("exposures", "only a white-card calibration pass brackets its exposure");
+    if (pc.exposures.empty()) r.Fail("exposures", "needs at least one exposure");
+    for (double e : pc.exposures)
+      if (!(e > 0 && e <= 100)) r.Fail("exposures", "factors of camera.exposure_us lie in (0, 100]");
+  }
   if (pc.pass == "range") pc.lights.clear();
 }
 
@@ -331,6 +356,7 @@ void ReadCalibration(JsonReader& r, CalibrationConfig& cal, Problems& p) {
     if (l.position_table.norm() > 100) lr.Fail("position_table", "is more than 100 m from the table (metres expected)");
     cal.lights.push_back(l);
   });
+  r.Object("photometry", [&](JsonReader& pr) { ReadPhotometry(pr, cal.photometry); });
   for (const char* key : {"residuals", "provenance"})
     if (const nlohmann::json* v = r.Raw(key); v && !v->is_object()) r.Fail(key, "expected an object");
 }
@@ -357,6 +383,25 @@ nlohmann::json ReadCalibrationFile(const std::string& name, const std::string& s
 
 }  // namespace
 
+void ReadSimPhotometry(JsonReader& pr, SimConfig::CameraPhotometry& ph) {
+  ph.vignetting = pr.Numbers("vignetting", ph.vignetting, 3);
+  ph.colour_gains = pr.Numbers("colour_gains", ph.colour_gains, 3);
+  for (double g : ph.colour_gains)
+    if (!(g > 0)) pr.Fail("colour_gains", "gains must be positive");
+  const std::string response = pr.Enum("response", "srgb", {"srgb", "filmic"});
+  ph.response = response == "filmic" ? SimConfig::CameraPhotometry::Response::kFilmic
+                                     : SimConfig::CameraPhotometry::Response::kSrgb;
+  ph.gamma = pr.Number("gamma", ph.gamma, 1, 4);
+  ph.shoulder = pr.Number("shoulder", ph.shoulder, 0.05, 100);
+}
+
+double SimConfig::CameraPhotometry::Encode(double linear) const {
+  linear = std::clamp(linear, 0.0, 1.0);
+  if (response == Response::kSrgb) return LinearToSrgb255(static_cast<float>(linear)) / 255.0;
+  const double y = std::pow(linear, 1.0 / gamma);
+  return (1 + shoulder) * y / (y + shoulder);
+}
+
 const CalibrationConfig::Laser* CalibrationConfig::FindLaser(const std::string& line) const {
   for (const Laser& l : lasers)
     if (l.line == line) return &l;
@@ -371,6 +416,7 @@ nlohmann::json CalibrationConfig::ToJson() const {
   for (const Laser& l : lasers) j["lasers"].push_back({{"line", l.line}, {"plane_cam", l.plane_cam}});
   for (const Light& l : lights)
     j["lights"].push_back({{"id", l.id}, {"position_table", {l.position_table.x(), l.position_table.y(), l.position_table.z()}}});
+  if (!photometry.IsIdentity()) j["photometry"] = PhotometryToJson(photometry);
   return j;
 }
 

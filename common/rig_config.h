@@ -9,7 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/frame_tag.h"
 #include "common/geometry.h"
+#include "common/json_reader.h"
+#include "common/photometry.h"
 #include "common/status.h"
 
 namespace er {
@@ -129,6 +132,9 @@ struct CalibrationConfig {
     Vec3 position_table = Vec3::Zero();  // metres, table frame
   };
   std::vector<Light> lights;
+  // The colour camera's response, white balance and vignetting (identity: an sRGB camera with
+  // neither, as before it is calibrated).
+  Photometry photometry;
   nlohmann::json ToJson() const;
 };
 
@@ -141,6 +147,12 @@ struct PassConfig {
   // calibration: the stops are run once per board tilt; before each the rig waits for the
   // person (button LED on, then a press). 0: no board changes, no wait.
   int board_tilts = 0;
+  // calibration: what it images ("subject": "board", "white-card", "backdrop"). A white-card or
+  // backdrop pass waits for the person once, before it starts.
+  Subject subject = Subject::kBoard;
+  // white-card: the exposures, as factors of $.camera.exposure_us, each taken `count` times at
+  // the pass's first stop (a bracket from dark to clipped lets the host fit the response).
+  std::vector<double> exposures{1.0};
 };
 
 struct ProfileConfig {
@@ -204,6 +216,26 @@ struct SimConfig {
     double press_after_s = 5.0;       // the person presses the button this long after the LED
   };
   std::optional<Board> board;
+  // What the simulated person sets up each time the button's LED asks, in order: the board
+  // (at its next tilt), the white card, the empty table (backdrop). Past the end the last stays.
+  // Empty: the board every time.
+  std::vector<Subject> person;
+  // The camera's photometry as the simulator renders it, which calibrating the photometry must
+  // find: code = 255 f(V(r) * colour_gains[c] * exposure * light), with V the vignetting (centred
+  // on the true principal point, r over the half-diagonal) and f the response. The defaults are
+  // a flat, neutral sRGB camera.
+  struct CameraPhotometry {
+    enum class Response { kSrgb, kFilmic };
+    std::vector<double> vignetting{0, 0, 0};    // V = 1 + v0 r^2 + v1 r^4 + v2 r^6
+    std::vector<double> colour_gains{1, 1, 1};  // the sensor's R, G, B gains on a neutral surface
+    // kFilmic: y = x^(1/gamma), f = (1 + shoulder) y / (y + shoulder), a tone curve with a soft
+    // highlight roll-off as cameras' processing pipelines apply.
+    Response response = Response::kSrgb;
+    double gamma = 2.2;
+    double shoulder = 2.0;
+    double Encode(double linear) const;         // f, clamped to [0, 1]
+  };
+  CameraPhotometry photometry;
   double ambient = 0.08;
   double specular = 0.45;           // Blinn-Phong specular weight
   double shininess = 60.0;
@@ -246,6 +278,9 @@ struct RigConfig {
   SimConfig sim;
   nlohmann::json source;            // the JSON as loaded, to record with every capture
 };
+
+// $.sim.photometry on its own (the host compares a calibration with it).
+void ReadSimPhotometry(JsonReader& r, SimConfig::CameraPhotometry& out);
 
 // Parses and validates; every problem is reported with its JSON path. Unknown keys are errors.
 Status ParseRigConfig(const nlohmann::json& j, RigConfig& out, const std::string& source_name);

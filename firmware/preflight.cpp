@@ -146,7 +146,11 @@ ScanSize EstimateScanSize(const RigConfig& config, const ProfileConfig& profile)
     if (p.pass == "range") {
       size.frames += stops * range_frames;
       size.bytes += stops * range_frames * range;
-    } else if (p.pass == "calibration") {
+    } else if (p.pass == "calibration" && p.subject == Subject::kWhiteCard) {
+      const std::uint64_t n = stops * lights * p.exposures.size();
+      size.frames += n;
+      size.bytes += n * colour;
+    } else if (p.pass == "calibration" && p.subject == Subject::kBoard) {
       // Per board tilt and stop: a frame under each light, and one per laser (under the first).
       const std::uint64_t lasers = rs.lasers.size();
       const std::uint64_t n = stops * static_cast<std::uint64_t>(std::max(1, p.board_tilts)) * (lights + lasers);

@@ -213,13 +213,21 @@ Status Sequencer::RunPasses(const ProfileConfig& profile, SessionRecorder& rec,
     // do not depend on the light, so more would only lengthen the capture.
     const std::vector<int> lights = pass.lights.empty() ? std::vector<int>{-1} : pass.lights;
     const bool calibration = kind == Pass::kCalibration;
+    if (calibration && pass.subject != Subject::kBoard) {
+      ER_RETURN_IF_ERROR(WaitForPerson(pass.subject, -1));
+      for (int light : lights)
+        ER_RETURN_IF_ERROR(pass.subject == Subject::kWhiteCard
+                               ? WhiteCardPass(pass, light, rec, result)
+                               : CameraPass(pass, kind, light, -1, false, rec, result));
+      continue;
+    }
     if (pass.board_tilts == 0) {
       for (std::size_t l = 0; l < lights.size(); ++l)
         ER_RETURN_IF_ERROR(CameraPass(pass, kind, lights[l], -1, calibration && l == 0, rec, result));
       continue;
     }
     for (int tilt = 0; tilt < pass.board_tilts; ++tilt) {
-      ER_RETURN_IF_ERROR(WaitForPerson(tilt));
+      ER_RETURN_IF_ERROR(WaitForPerson(Subject::kBoard, tilt));
       for (std::size_t l = 0; l < lights.size(); ++l)
         ER_RETURN_IF_ERROR(CameraPass(pass, kind, lights[l], tilt, calibration && l == 0, rec, result));
     }
@@ -329,11 +337,21 @@ Status Sequencer::CaptureFresh(Nanos settled_ns, Nanos switched_ns, hal::CameraF
   }
 }
 
-Status Sequencer::WaitForPerson(int tilt) {
-  if (!dev_.button)
-    return {Code::kInvalidArgument, "board tilt " + std::to_string(tilt) + ": the rig has no button to wait on"};
+Status Sequencer::WaitForPerson(Subject subject, int tilt) {
+  const std::string what = subject == Subject::kBoard ? "board tilt " + std::to_string(tilt)
+                                                      : std::string(SubjectName(subject)) + " pass";
+  if (!dev_.button) return {Code::kInvalidArgument, what + ": the rig has no button to wait on"};
   SetState(ScanState::kWaiting);
-  L()->info("calibration: prop the board at tilt {} and press the button", tilt);
+  switch (subject) {
+    case Subject::kWhiteCard:
+      L()->info("calibration: hold the white card so that it fills the view, evenly lit, and press the button");
+      break;
+    case Subject::kBackdrop:
+      L()->info("calibration: take everything off the table and press the button");
+      break;
+    default:
+      L()->info("calibration: prop the board at tilt {} and press the button", tilt);
+  }
   if (dev_.button_led) ER_RETURN_IF_ERROR(dev_.button_led->Set(true).Prefixed("button LED"));
   const Nanos deadline = clock_.Now() + static_cast<Nanos>(options_.person_timeout_s * 1e9);
   Status s;
@@ -343,8 +361,7 @@ Status Sequencer::WaitForPerson(int tilt) {
       break;
     }
     if (clock_.Now() > deadline) {
-      s = {Code::kFault, "board tilt " + std::to_string(tilt) + ": no button press in " +
-                             std::to_string(options_.person_timeout_s) + " s"};
+      s = {Code::kFault, what + ": no button press in " + std::to_string(options_.person_timeout_s) + " s"};
       break;
     }
     hal::Press press;
@@ -378,6 +395,7 @@ Status Sequencer::StopFrame(Pass kind, int step, double angle, Nanos settled_ns,
   tag.laser_on = !base.laser.empty();
   tag.laser = base.laser;
   tag.board_tilt = base.board_tilt;
+  tag.subject = base.subject;
   tag.exposure_us = frame.exposure_us;
   tag.gain = frame.gain;
   tag.white_balance = frame.white_balance;
@@ -393,16 +411,7 @@ Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id, in
                              bool laser_frames, SessionRecorder& rec, ScanResult& result) {
   Nanos switched = 0;
   ER_RETURN_IF_ERROR(SetLights(light_id, switched));
-  const CameraConfig& cc = config_.camera;
-  hal::CameraSettings settings;
-  settings.width = cc.width;
-  settings.height = cc.height;
-  settings.pixel_format = cc.pixel_format;
-  settings.exposure_us = cc.exposure_us;
-  settings.gain = cc.gain;
-  for (std::size_t i = 0; i < 3 && i < cc.white_balance.size(); ++i)
-    settings.white_balance[i] = cc.white_balance[i];
-  ER_RETURN_IF_ERROR(dev_.camera->Configure(settings).Prefixed("camera configure"));
+  ER_RETURN_IF_ERROR(dev_.camera->Configure(CameraSettingsOf(1.0)).Prefixed("camera configure"));
   ER_RETURN_IF_ERROR(dev_.camera->Start().Prefixed("camera start"));
   // A calibration stop may also image each laser's stripe on the board.
   std::vector<std::string> lasers;
@@ -422,6 +431,7 @@ Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id, in
     FrameTag base;
     base.light_id = light_id;
     base.board_tilt = board_tilt;
+    base.subject = kind == Pass::kCalibration ? pass.subject : Subject::kNone;
     s = StopFrame(kind, i, angle, settled, switched, base, rec, result);
     for (std::size_t l = 0; l < lasers.size() && s.ok(); ++l) {
       Nanos on_ns = 0, off_ns = 0;
@@ -434,6 +444,47 @@ Status Sequencer::CameraPass(const PassConfig& pass, Pass kind, int light_id, in
   }
   Status stop = dev_.camera->Stop();
   if (!stop.ok()) L()->warn("camera stop: {}", stop.ToString());
+  return s;
+}
+
+hal::CameraSettings Sequencer::CameraSettingsOf(double exposure_factor) const {
+  const CameraConfig& cc = config_.camera;
+  hal::CameraSettings settings;
+  settings.width = cc.width;
+  settings.height = cc.height;
+  settings.pixel_format = cc.pixel_format;
+  settings.exposure_us = cc.exposure_us * exposure_factor;
+  settings.gain = cc.gain;
+  for (std::size_t i = 0; i < 3 && i < cc.white_balance.size(); ++i)
+    settings.white_balance[i] = cc.white_balance[i];
+  return settings;
+}
+
+Status Sequencer::WhiteCardPass(const PassConfig& pass, int light_id, SessionRecorder& rec,
+                                ScanResult& result) {
+  Nanos switched = 0, settled = 0;
+  ER_RETURN_IF_ERROR(SetLights(light_id, switched));
+  ER_RETURN_IF_ERROR(MoveAndSettle(pass.start_deg, settled));
+  L()->info("white-card pass, light {}: {} exposures, {} frames each", light_id, pass.exposures.size(), pass.count);
+  Status s;
+  for (std::size_t e = 0; e < pass.exposures.size() && s.ok(); ++e) {
+    s = dev_.camera->Configure(CameraSettingsOf(pass.exposures[e])).Prefixed("camera configure");
+    if (s.ok()) s = dev_.camera->Start().Prefixed("camera start");
+    if (!s.ok()) break;
+    SetState(ScanState::kCapturing);
+    // Frames exposed before the new exposure took effect would carry the old one: the frame's
+    // own exposure_us (its metadata) is what the tag records and the host reads.
+    const Nanos configured = clock_.Now();
+    for (int i = 0; i < pass.count && s.ok(); ++i) {
+      FrameTag base;
+      base.light_id = light_id;
+      base.subject = Subject::kWhiteCard;
+      s = StopFrame(Pass::kCalibration, static_cast<int>(e) * pass.count + i, pass.start_deg, settled,
+                    std::max(switched, configured), base, rec, result);
+    }
+    const Status stop = dev_.camera->Stop();
+    if (!stop.ok()) L()->warn("camera stop: {}", stop.ToString());
+  }
   return s;
 }
 

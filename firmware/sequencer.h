@@ -74,9 +74,13 @@ class Sequencer {
   // alone on.
   Status CameraPass(const PassConfig& pass, Pass kind, int light_id, int board_tilt,
                     bool laser_frames, SessionRecorder& rec, ScanResult& result);
-  // Lights the button's LED and waits for a short press (the person has propped the board at
-  // tilt `tilt`); a long press aborts.
-  Status WaitForPerson(int tilt);
+  // A white-card pass under one light: at its first stop, `count` frames at each exposure.
+  Status WhiteCardPass(const PassConfig& pass, int light_id, SessionRecorder& rec, ScanResult& result);
+  // Lights the button's LED and waits for a short press (the person has set up `subject`: the
+  // board propped at tilt `tilt`, the white card, the empty table); a long press aborts.
+  Status WaitForPerson(Subject subject, int tilt);
+  // The camera's settings from $.camera, with its exposure scaled by `exposure_factor`.
+  hal::CameraSettings CameraSettingsOf(double exposure_factor) const;
   // One frame at this stop, exposed after `settled_ns` and `switched_ns`, tagged and spooled.
   Status StopFrame(Pass kind, int step, double angle, Nanos settled_ns, Nanos switched_ns,
                    FrameTag base, SessionRecorder& rec, ScanResult& result);

@@ -95,9 +95,10 @@ Status SessionRecorder::Begin(const RigConfig& config, const std::string& profil
   for (const std::string& l : config.range_scanner.lasers) calibration_lasers.push_back(l);
   nlohmann::json passes = nlohmann::json::array();
   for (const PassConfig& p : profile.passes) {
-    const std::vector<std::string> lasers = p.pass == "range"         ? range_lasers
-                                            : p.pass == "calibration" ? calibration_lasers
-                                                                      : std::vector<std::string>{""};
+    const bool board = p.pass == "calibration" && p.subject == Subject::kBoard;
+    const std::vector<std::string> lasers = p.pass == "range" ? range_lasers
+                                            : board           ? calibration_lasers
+                                                              : std::vector<std::string>{""};
     passes.push_back({{"pass", p.pass},
                       {"count", p.count},
                       {"step_deg", p.step_deg},
@@ -105,8 +106,9 @@ Status SessionRecorder::Begin(const RigConfig& config, const std::string& profil
                       {"lights", p.lights},
                       {"lasers", lasers}});
     if (p.board_tilts > 0) passes.back()["board_tilts"] = p.board_tilts;
-    if (p.pass == "calibration")
-      passes.back()["laser_lights"] = std::vector<int>{p.lights.empty() ? -1 : p.lights.front()};
+    if (p.pass == "calibration") passes.back()["subject"] = SubjectName(p.subject);
+    if (board) passes.back()["laser_lights"] = std::vector<int>{p.lights.empty() ? -1 : p.lights.front()};
+    if (p.subject == Subject::kWhiteCard && p.pass == "calibration") passes.back()["exposures"] = p.exposures;
   }
   const auto unix_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                            std::chrono::system_clock::now().time_since_epoch())

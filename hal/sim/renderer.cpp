@@ -160,9 +160,16 @@ V3 ShadeBoard(const SceneView& view, const Lighting& lighting, const PlacedBoard
   return c;
 }
 
-float SrgbEncode(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+// A white card's linear radiance: bright, below clipping at the nominal exposure.
+constexpr float kWhiteCardLevel = 0.55f;
+
+// The lens's relative illumination at pixel position (x, y), centred on its principal point.
+float Vignetting(const SimConfig::CameraPhotometry& ph, const Intrinsics& k, double x, double y) {
+  if (ph.vignetting.size() != 3) return 1.0f;
+  const double half_diagonal = 0.5 * std::hypot(k.width, k.height);
+  const double dx = (x - k.cx) / half_diagonal, dy = (y - k.cy) / half_diagonal;
+  const double r2 = dx * dx + dy * dy;
+  return static_cast<float>(1 + r2 * (ph.vignetting[0] + r2 * (ph.vignetting[1] + r2 * ph.vignetting[2])));
 }
 
 }  // namespace
@@ -182,14 +189,19 @@ std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderR
                                  static_cast<float>(l.intensity),
                                  static_cast<float>(l.position_table.squaredNorm())});
   lighting.lasers = PlaceLasers(req.lasers_on, world_from_table);
-  const PlacedBoard board = PlaceBoard(view, req.board_tilt);
-  const bool object_on_table = board.texture == nullptr;
+  const PlacedBoard board = PlaceBoard(view, req.setup == Subject::kBoard ? req.board_tilt : -1);
+  const bool object_on_table = req.setup == Subject::kNone;
+  // The white card: a matte white sheet lit evenly by the lights that are on, filling the view.
+  const V3 card = V3::Constant(req.lights_on.empty() ? 0.0f : kWhiteCardLevel);
 
   const int ss = std::max(1, req.supersample);
   const float inv_samples = 1.0f / static_cast<float>(ss * ss);
   V3 gain(static_cast<float>(req.white_balance[0]), static_cast<float>(req.white_balance[1]),
           static_cast<float>(req.white_balance[2]));
   gain *= static_cast<float>(req.exposure_scale);
+  const SimConfig::CameraPhotometry& ph = req.photometry;
+  for (int ch = 0; ch < 3 && ch < static_cast<int>(ph.colour_gains.size()); ++ch)
+    gain[ch] *= static_cast<float>(ph.colour_gains[ch]);
   const float inf = std::numeric_limits<float>::infinity();
 
   ParallelRows(k.height, [&](int y) {
@@ -197,6 +209,10 @@ std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderR
       V3 sum = V3::Zero();
       for (int sy = 0; sy < ss; ++sy)
         for (int sx = 0; sx < ss; ++sx) {
+          if (req.setup == Subject::kWhiteCard) {
+            sum += card;
+            continue;
+          }
           const double u = x + (sx + 0.5) / ss, v = y + (sy + 0.5) / ss;
           const V3 dir = (r_wc * k.Unproject(u, v).cast<float>()).normalized();
           const float t_table = TableHit(view.table, org, dir);
@@ -212,10 +228,10 @@ std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderR
           else if (t_table < inf) sum += ShadeTable(view, lighting, org + t_table * dir, nullptr);
         }
       const std::size_t pix = static_cast<std::size_t>(y) * k.width + x;
-      const V3 linear = (sum * inv_samples).cwiseProduct(gain);
+      const V3 linear = (sum * inv_samples).cwiseProduct(gain) * Vignetting(ph, k, x + 0.5, y + 0.5);
       CellRng rng(req.noise_seed, pix);
       for (int ch = 0; ch < 3; ++ch) {
-        double value = 255.0 * SrgbEncode(linear[ch]);
+        double value = 255.0 * ph.Encode(linear[ch]);
         if (req.noise_sigma > 0) value += req.noise_sigma * rng.Gaussian();
         img[pix * 3 + ch] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0l, 255l));
       }

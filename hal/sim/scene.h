@@ -46,6 +46,11 @@ struct RenderRequest {
   // The calibration board's tilt index (sim.board.tilts_deg) while it stands on the table, and
   // the object is then off it; -1: no board, the object on the table.
   int board_tilt = -1;
+  // What stands on the table or before the lens: the object (kNone), the board at board_tilt,
+  // the white card (filling the view, evenly lit by any light that is on) or nothing (kBackdrop).
+  Subject setup = Subject::kNone;
+  // The sensor's vignetting, colour gains and response (sim.photometry).
+  SimConfig::CameraPhotometry photometry;
   double noise_sigma = 0;           // 0-255 scale
   std::uint64_t noise_seed = 0;
   int supersample = 1;

@@ -103,7 +103,9 @@ Status SimCamera::Capture(CameraFrame& out, Nanos timeout) {
       lasers_on.push_back(l.line);
     }
   }
-  req.board_tilt = world_.board_tilt.load();
+  req.setup = world_.setup.load();
+  req.board_tilt = req.setup == Subject::kBoard ? world_.board_tilt.load() : -1;
+  req.photometry = config.sim.photometry;
   req.noise_sigma = config.sim.camera_noise_sigma;
   req.noise_seed = config.sim.seed * 1000003u + static_cast<std::uint64_t>(sequence_);
   req.supersample = config.sim.supersample;
@@ -128,7 +130,8 @@ Status SimCamera::Capture(CameraFrame& out, Nanos timeout) {
                     {"intrinsics", IntrinsicsToJson(req.intrinsics)},
                     {"lights_on", req.lights_on},
                     {"lasers_on", lasers_on},
-                    {"board_tilt", req.board_tilt}});
+                    {"board_tilt", req.board_tilt},
+                    {"setup", SubjectName(req.setup)}});
   // The frame is delivered at the end of its exposure; the next one starts a period later.
   next_frame_ns_ = t + kFramePeriodNs;
   clock.SleepUntil(t + static_cast<Nanos>(settings_.exposure_us * 1e3));

@@ -20,7 +20,7 @@ class SimCamera final : public Camera {
   Status Capture(CameraFrame& out, Nanos timeout) override;
   // ground_truth/mesh.ply and ground_truth/camera_truth.json:
   //   {"frames": [{"capture_ns", "table_angle_deg", "cam_from_world", "intrinsics",
-  //                "lights_on", "lasers_on", "board_tilt"}]} (board_tilt -1: no board;
+  //                "lights_on", "lasers_on", "board_tilt", "setup"}]} (board_tilt -1: no board;
   //   else world_from_board is hal/sim/sim_board.h's WorldFromBoard at sim.board.tilts_deg[i])
   std::vector<Attachment> Attachments() override;
 

@@ -1,5 +1,7 @@
 #include "hal/sim/sim_world.h"
 
+#include <algorithm>
+
 namespace er::hal::sim {
 namespace {
 
@@ -46,15 +48,19 @@ SimWorld::SimWorld(const RigConfig& cfg, Clock& clk)
 
 void SimWorld::StartPerson() {
   const LineConfig* led = SimLine(config, config.button.led_line);
-  if (!config.sim.board || !led || !SimLine(config, config.button.line)) return;
+  if ((!config.sim.board && config.sim.person.empty()) || !led || !SimLine(config, config.button.line)) return;
   const bool active_low = led->active_low;
-  const Nanos press_after = static_cast<Nanos>(config.sim.board->press_after_s * 1e9);
+  const Nanos press_after = static_cast<Nanos>((config.sim.board ? config.sim.board->press_after_s : 5.0) * 1e9);
   chip.Listen(led->offset, [this, active_low, press_after](bool level, Nanos t) {
     const bool on = level != active_low;
     const bool rising = on && !led_on_;
     led_on_ = on;
     if (!rising) return;
-    board_tilt = board_tilt + 1;
+    const std::vector<Subject>& person = config.sim.person;
+    const Subject next = person.empty() ? Subject::kBoard : person[std::min(requests_, person.size() - 1)];
+    ++requests_;
+    setup = next;
+    if (next == Subject::kBoard) board_tilt = board_tilt + 1;
     (void)DriveLine(config.button.line, true, t + press_after);
     (void)DriveLine(config.button.line, false, t + press_after + 200 * kNsPerMs);
   });

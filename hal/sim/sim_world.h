@@ -34,6 +34,8 @@ struct SimWorld {
   // the next tilt each time the button's LED comes on, and presses the button
   // sim.board.press_after_s later.
   std::atomic<int> board_tilt{-1};
+  // What the person has set up (sim.person): kNone while the object stands on the table.
+  std::atomic<Subject> setup{Subject::kNone};
 
   // True when the light with this id (or the laser on line `line`) is switched on, read off the
   // chip.
@@ -53,6 +55,7 @@ struct SimWorld {
  private:
   void StartPerson();
   bool led_on_ = false;  // the button LED's last logical level, as the person saw it
+  std::size_t requests_ = 0;  // how often the LED has asked
 };
 
 }  // namespace er::hal::sim

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 
+#include "common/frame_photometry.h"
 #include "common/image_io.h"
 #include "common/log.h"
 #include "host/align/frame_sample.h"
@@ -65,6 +66,9 @@ std::shared_ptr<AlignImage> LoadAlignImage(const Dataset& ds, const FrameTag& t,
     throw Error("colour frame seq " + std::to_string(t.seq) + " (" + FrameFileName(t) + ") is " +
                 std::to_string(img.width) + "x" + std::to_string(img.height) + " but " + k_source + " says " +
                 std::to_string(k.width) + "x" + std::to_string(k.height));
+  Photometry photometry;
+  ThrowIfError(DatasetPhotometry(ds, photometry));
+  ThrowIfError(CorrectFrame(photometry, img).Prefixed(FrameFileName(t)));
   return std::make_shared<AlignImage>(img, channels, o.background_level);
 }
 

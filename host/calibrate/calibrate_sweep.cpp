@@ -13,6 +13,7 @@
 #include "host/calibrate/board_pose.h"
 #include "host/calibrate/calibration_files.h"
 #include "common/geometry.h"
+#include "common/frame_photometry.h"
 #include "common/log.h"
 #include "host/calibrate/residual_picture.h"
 
@@ -37,6 +38,24 @@ cv::Mat ReadFrame(const Dataset& d, const FrameTag& t, int flags) {
   const cv::Mat m = cv::imread(d.PathOf(t), flags);
   if (m.empty()) throw Error(d.PathOf(t) + ": not a readable image", Code::kIo);
   return m;
+}
+
+// A board frame as a flat, neutral sRGB camera would have taken it (common/frame_photometry.h):
+// the corners' contrast no longer falls towards the image's corners or follows the camera's tone
+// curve (which cost the small sweep 0.07 deg of its axis), and the board's shading is linear light.
+cv::Mat ReadCorrectedFrame(const Dataset& d, const FrameTag& t, const Photometry& p) {
+  const cv::Mat bgr = ReadFrame(d, t, cv::IMREAD_COLOR);
+  if (p.IsIdentity()) return bgr;
+  RgbImage img;
+  img.width = bgr.cols;
+  img.height = bgr.rows;
+  img.data.resize(static_cast<std::size_t>(img.width) * img.height * 3);
+  cv::Mat rgb(bgr.rows, bgr.cols, CV_8UC3, img.data.data());
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  ThrowIfError(CorrectFrame(p, img).Prefixed(d.PathOf(t)));
+  cv::Mat out;
+  cv::cvtColor(rgb, out, cv::COLOR_RGB2BGR);
+  return out;
 }
 
 std::vector<std::string> LaserLines(const nlohmann::json& rig) {
@@ -125,7 +144,9 @@ std::vector<LightResult> FitLights(const Dataset& d, const BoardSpec& b, const S
   for (const auto& [id, frames] : off)
     if (!typed.count(id)) ids.push_back(id);
   std::sort(ids.begin(), ids.end());
-  const ShadingSampler sampler(b, c.intrinsics.camera, o.light_samples);
+  // The sampler reads the raw codes through the photometry itself: a channel clipped in the raw
+  // frame is no longer at 255 once divided by its gain, and must still be left out.
+  const ShadingSampler sampler(b, c.intrinsics.camera, c.photometry.photometry, o.light_samples);
   const Pose3 table_from_cam = c.axis.cam_from_table.inverse();
   std::vector<LightResult> out;
   for (int id : ids) {
@@ -138,7 +159,7 @@ std::vector<LightResult> FitLights(const Dataset& d, const BoardSpec& b, const S
       const cv::Mat bgr = ReadFrame(d, *f.tag, cv::IMREAD_COLOR);
       if (!f.detected) {
         cv::Mat grey;
-        cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+        cv::cvtColor(ReadCorrectedFrame(d, *f.tag, c.photometry.photometry), grey, cv::COLOR_BGR2GRAY);
         f.posed = BoardPoseFromDetection(DetectBoard(grey, b, o.intrinsics.min_corners), b, c.intrinsics.camera,
                                          f.cam_from_board);
       }
@@ -170,6 +191,23 @@ std::vector<LightResult> FitLights(const Dataset& d, const BoardSpec& b, const S
   return out;
 }
 
+// The white card's photometry when the capture has white-card frames, else the typed-in one.
+PhotometryFit CapturePhotometry(const Dataset& d, const SweepOptions& o, bool& fitted) {
+  for (const FrameTag* t : d.Frames(Pass::kCalibration))
+    if (t->subject == Subject::kWhiteCard) {
+      fitted = true;
+      return FitPhotometry(d, o.photometry);
+    }
+  fitted = false;
+  PhotometryFit typed;
+  const nlohmann::json& cal = d.calibration.contains("calibration") ? d.calibration["calibration"] : d.calibration;
+  if (cal.is_object() && cal.contains("photometry"))
+    ThrowIfError(PhotometryFromJson(cal["photometry"], typed.photometry, d.dir + "/calibration.json: $.photometry"));
+  Log("calibrate")->warn("no white-card frames: the camera's response, white balance and vignetting are not "
+                         "calibrated (the capture's typed-in photometry is kept)");
+  return typed;
+}
+
 }  // namespace
 
 Status SweepOptions::Check() const {
@@ -189,10 +227,13 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
   c.dataset = d.dir;
   // In capture order: FitTableAxis takes the first stop's tilt as the first placement, the one
   // table_offset_mm describes (Frames() orders by step, which mixes the tilts).
-  std::vector<const FrameTag*> frames = d.Frames(Pass::kCalibration);
+  std::vector<const FrameTag*> frames;
+  for (const FrameTag* t : d.Frames(Pass::kCalibration))
+    if (t->subject == Subject::kBoard) frames.push_back(t);
   std::sort(frames.begin(), frames.end(), [](const FrameTag* a, const FrameTag* b) { return a->seq < b->seq; });
   c.frames = static_cast<int>(frames.size());
-  if (frames.empty()) throw Error(d.dir + ": the capture has no calibration pass (profile calibrate)");
+  if (frames.empty()) throw Error(d.dir + ": the capture has no calibration pass of the board (profile calibrate)");
+  c.photometry = CapturePhotometry(d, o, c.photometry_fitted);
 
   // The first light's laser-off frames: the board views; its laser-on frames by stop. The other
   // lights' laser-off frames serve their own light's fit only.
@@ -213,7 +254,8 @@ SweepCalibration CalibrateFromDataset(const Dataset& d, const BoardSpec& b, cons
       on_frames[t->laser].push_back(t);
       continue;
     }
-    const cv::Mat grey = ReadFrame(d, *t, cv::IMREAD_GRAYSCALE);
+    cv::Mat grey;
+    cv::cvtColor(ReadCorrectedFrame(d, *t, c.photometry.photometry), grey, cv::COLOR_BGR2GRAY);
     if (width == 0) {
       width = grey.cols;
       height = grey.rows;
@@ -337,6 +379,7 @@ nlohmann::json SweepCalibration::ToJson() const {
     }
   }
   residuals["lights"] = light_res;
+  if (photometry_fitted) residuals["photometry"] = photometry.ToJson();
   nlohmann::json tilts = nlohmann::json::object();
   for (const SweepStop& s : stops) tilts[std::to_string(s.sweep)] = tilts.value(std::to_string(s.sweep), 0) + 1;
   return {{"camera", {{"intrinsics", IntrinsicsToJson(intrinsics.camera)},
@@ -344,10 +387,14 @@ nlohmann::json SweepCalibration::ToJson() const {
           {"scanner", {{"intrinsics", IntrinsicsToJson(scanner)}, {"scanner_from_table", PoseToJson(axis.cam_from_table)}}},
           {"lasers", lasers_j},
           {"lights", lights_j},
+          {"photometry", PhotometryToJson(photometry.photometry)},
           {"residuals", residuals},
           {"provenance", {{"method", "sweep"}, {"dataset", dataset}, {"board", BoardSpecToJson(board)},
                           {"frames", frames}, {"views_per_tilt", tilts}, {"left_out", left},
-                          {"lights", light_prov}}}};
+                          {"lights", light_prov},
+                          {"photometry", photometry_fitted ? Fmt("fitted from %d white-card frames at %d exposures",
+                                                                 photometry.frames, photometry.exposures)
+                                                           : std::string("typed in (no white-card frames)")}}}};
 }
 
 std::string WriteSweepCalibration(const std::string& path, const SweepCalibration& c) {

@@ -9,11 +9,14 @@
 // once per light, the laser frames only under the first): that light's position in the table
 // frame from the board's shading (light_fit.h); the intrinsics, the axis and the stripes use the
 // first light's frames only. A light that cannot be fitted keeps the position the capture's
-// calibration typed in, with a warning and the reason in provenance.lights.
+// calibration typed in, with a warning and the reason in provenance.lights. From the white-card
+// frames, when the capture has them: the camera's response, white balance and vignetting
+// (photometry_fit.h), through which the lights' shading is read.
 //
 // calibration.json (CalibrationConfig::ToJson's schema plus residuals and provenance):
 //   camera {intrinsics, cam_from_table}, scanner {intrinsics, scanner_from_table},
-//   lasers [{line, plane_cam}], lights [{id, position_table}], residuals {...}, provenance {...}
+//   lasers [{line, plane_cam}], lights [{id, position_table}], photometry {...}, residuals {...},
+//   provenance {...}
 // The scanner section, for a line-laser rig: the profiles are in the camera frame
 // (scanner_from_table = cam_from_table, so LineLaserOptions::scanner_from_cam is the identity)
 // and the scanner's grid is the camera's pinhole scaled to $.range_scanner cols x rows.
@@ -29,6 +32,7 @@
 #include "host/calibrate/intrinsics_calibration.h"
 #include "host/calibrate/light_fit.h"
 #include "host/calibrate/light_samples.h"
+#include "host/calibrate/photometry_fit.h"
 #include "host/calibrate/plane_fit.h"
 #include "host/calibrate/stripe_points.h"
 #include "host/calibrate/table_axis.h"
@@ -42,6 +46,7 @@ struct SweepOptions {
   int min_stripe_points = 30;          // stripe points a laser needs over all its stops
   LightSampleOptions light_samples;
   LightFitOptions light;
+  PhotometryFitOptions photometry;
   Status Check() const;
 };
 
@@ -75,6 +80,10 @@ struct SweepCalibration {
   // a fit nor a typed-in position is left out (and warned about).
   std::vector<LightResult> lights;
   Intrinsics scanner;                  // see the header comment
+  // From the white-card frames when the capture has them (`photometry_fitted`); otherwise the
+  // capture's typed-in photometry. The lights' shading is read through it.
+  PhotometryFit photometry;
+  bool photometry_fitted = false;
   cv::Mat picture;
   nlohmann::json ToJson() const;       // calibration.json
 };

@@ -38,13 +38,15 @@ double WhitePaper::InkDistanceM(double x, double y) const {
   return dist_m_.at<float>(j, i);
 }
 
-ShadingSampler::ShadingSampler(const BoardSpec& b, const Intrinsics& k, const LightSampleOptions& o)
-    : board_(b), k_(k), o_(o), paper_(b, o.texels_per_mm) {
+ShadingSampler::ShadingSampler(const BoardSpec& b, const Intrinsics& k, const Photometry& photometry,
+                               const LightSampleOptions& o)
+    : board_(b), k_(k), o_(o), paper_(b, o.texels_per_mm), photometry_(photometry) {
   rays_.resize(static_cast<std::size_t>(k.width) * k.height);
   for (int y = 0; y < k.height; ++y)
     for (int x = 0; x < k.width; ++x)
       rays_[static_cast<std::size_t>(y) * k.width + x] = k.Unproject(x + 0.5, y + 0.5).cast<float>();
-  for (int v = 0; v < 256; ++v) linear_[v] = SrgbToLinear255(static_cast<float>(v));
+  for (int c = 0; c < 3; ++c)
+    for (int v = 0; v < 256; ++v) linear_[c][v] = photometry_.InverseResponse(v) / photometry_.white_balance[c];
 }
 
 std::vector<ShadingSample> ShadingSampler::Sample(const cv::Mat& bgr, const Pose3& cam_from_board,
@@ -83,7 +85,8 @@ std::vector<ShadingSample> ShadingSampler::Sample(const cv::Mat& bgr, const Pose
       if (paper_.InkDistanceM(x_board.x(), x_board.y()) < reach * footprint) continue;
       const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
       if (p[0] >= o_.max_level || p[1] >= o_.max_level || p[2] >= o_.max_level) continue;
-      out.push_back({table_from_cam * x_cam, n_table, (linear_[p[0]] + linear_[p[1]] + linear_[p[2]]) / 3});
+      const double flat = photometry_.Vignetting(x + 0.5, y + 0.5);
+      out.push_back({table_from_cam * x_cam, n_table, (linear_[2][p[0]] + linear_[1][p[1]] + linear_[0][p[2]]) / (3 * flat)});
     }
   }
   return out;

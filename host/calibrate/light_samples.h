@@ -3,8 +3,8 @@
 // The board's printed pattern is known (drawn by OpenCV from the board file, as printed and as
 // detected), so pixels that see only white paper have one albedo; each such pixel of a
 // lasers-off frame, linearised, with the board point it sees and the board's normal, in the
-// table frame, is one sample. The camera's response is taken as sRGB (the simulator's, and a
-// webcam's default) until the rig has a response calibration.
+// table frame, is one sample. Codes are linearised through the camera's photometry (its
+// response, white balance and vignetting; the identity reads them as sRGB).
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -12,6 +12,7 @@
 #include "common/board_spec.h"
 #include "common/camera_model.h"
 #include "common/geometry.h"
+#include "common/photometry.h"
 #include "common/status.h"
 
 namespace er {
@@ -48,7 +49,7 @@ class WhitePaper {
 // Samples one lasers-off colour frame (8-bit BGR) whose board pose is cam_from_board.
 class ShadingSampler {
  public:
-  ShadingSampler(const BoardSpec& b, const Intrinsics& k, const LightSampleOptions& o);
+  ShadingSampler(const BoardSpec& b, const Intrinsics& k, const Photometry& photometry, const LightSampleOptions& o);
   std::vector<ShadingSample> Sample(const cv::Mat& bgr, const Pose3& cam_from_board, const Pose3& table_from_cam) const;
 
  private:
@@ -57,7 +58,8 @@ class ShadingSampler {
   LightSampleOptions o_;
   WhitePaper paper_;
   std::vector<Eigen::Vector3f> rays_;  // each pixel centre's ray (z = 1), row-major
-  double linear_[256];                 // sRGB 8-bit level -> linear
+  Photometry photometry_;
+  double linear_[3][256];              // 8-bit code -> linear, over the channel's gain (RGB)
 };
 
 }  // namespace er

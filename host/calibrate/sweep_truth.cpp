@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 
 #include "common/geometry.h"
+#include "host/calibrate/photometry_truth.h"
 
 namespace er {
 namespace {
@@ -132,6 +133,7 @@ nlohmann::json CompareWithTruth(const Dataset& d, const SweepCalibration& c) {
     }
   }
   out["lights"] = lights;
+  if (c.photometry_fitted) out["photometry"] = ComparePhotometry(rig, k, c.photometry.photometry);
   return out;
 }
 

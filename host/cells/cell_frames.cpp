@@ -4,6 +4,7 @@
 #include <set>
 
 #include "common/dataset.h"
+#include "common/frame_photometry.h"
 #include "common/log.h"
 #include "common/poses.h"
 
@@ -15,6 +16,8 @@ std::vector<CellFrame> LoadCellFrames(const std::string& dataset_dir, const std:
   ThrowIfError(OpenDataset(dataset_dir, ds, /*check=*/false));
   PosesFile poses;
   ThrowIfError(ReadPoses(poses_path, poses));
+  auto photometry = std::make_shared<Photometry>();
+  ThrowIfError(DatasetPhotometry(ds, *photometry));
   std::map<std::uint64_t, const FramePose*> by_seq;
   for (const FramePose& p : poses.frames) by_seq[p.seq] = &p;
 
@@ -43,6 +46,7 @@ std::vector<CellFrame> LoadCellFrames(const std::string& dataset_dir, const std:
     f.table_angle_deg = it->second->table_angle_deg;
     f.cam_from_world = it->second->cam_from_world;
     f.intrinsics = it->second->intrinsics;
+    f.photometry = photometry;
     out.push_back(std::move(f));
   }
   if (without_pose > 0)
@@ -63,6 +67,7 @@ RgbImage LoadFrameImage(const CellFrame& f) {
     throw Error(f.image_path + ": " + std::to_string(img.width) + "x" + std::to_string(img.height) +
                     " image, intrinsics say " + std::to_string(f.intrinsics.width) + "x" +
                     std::to_string(f.intrinsics.height), Code::kDataLoss);
+  if (f.photometry) ThrowIfError(CorrectFrame(*f.photometry, img).Prefixed(f.image_path));
   return img;
 }
 

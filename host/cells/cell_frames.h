@@ -2,11 +2,13 @@
 // The colour frames a cell stage works on: a pose and an image per frame, from a capture folder
 // and a poses file (ground truth now, `etex align`'s output later).
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common/geometry.h"
 #include "common/image_io.h"
+#include "common/photometry.h"
 
 namespace er {
 
@@ -18,6 +20,8 @@ struct CellFrame {
   double table_angle_deg = 0;
   Pose3 cam_from_world = Pose3::Identity();
   Intrinsics intrinsics;
+  // The capture's calibrated photometry (common/frame_photometry.h), which LoadFrameImage applies.
+  std::shared_ptr<const Photometry> photometry;
 };
 
 // LoadCellFrames' light filter for "every light's frames" (etex compress without --light on a
@@ -30,7 +34,8 @@ constexpr int kAllLights = -2;
 std::vector<CellFrame> LoadCellFrames(const std::string& dataset_dir, const std::string& poses_path,
                                       int light_id);
 
-// Reads frame f's image (throws er::Error), checking its size against the intrinsics.
+// Reads frame f's image (throws er::Error), checking its size against the intrinsics, corrected
+// by its photometry.
 RgbImage LoadFrameImage(const CellFrame& f);
 
 }  // namespace er

@@ -38,7 +38,11 @@ std::map<Key, int> ExpectedGroups(const nlohmann::json& capture) {
   for (const auto& p : passes) {
     if (!p.is_object() || !p.contains("count") || !p["count"].is_number_integer()) continue;
     const std::string pass = json::Str(p, "pass");
-    const int count = p["count"].get<int>();
+    // A white-card pass takes its count at each exposure of its bracket.
+    const int exposures = p.contains("exposures") && p["exposures"].is_array()
+                              ? std::max<int>(1, static_cast<int>(p["exposures"].size()))
+                              : 1;
+    const int count = p["count"].get<int>() * exposures;
     std::vector<int> lights;
     if (pass != "range" && p.contains("lights") && p["lights"].is_array())
       for (const auto& l : p["lights"])

@@ -48,6 +48,11 @@ nlohmann::json CheckRig(double plane_offset_m) {
   nlohmann::json cfg;
   EXPECT_TRUE(ReadJsonFile(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json", cfg).ok());
   nlohmann::json& sim = cfg["sim"];
+  // A neutral camera: the stripe detector reads raw codes, and sim.json's tone curve lifts the
+  // stripe's dim tails above its threshold on the ball's grazing rim (96.9 % of the points
+  // survive the sphere fit's rejection instead of over 98 %; the size is unchanged, -0.008 %).
+  // This test is about the check's geometry.
+  sim.erase("photometry");
   sim["object"] = "sphere";
   sim["object_scale"] = kDiameterMm * 1e-3;
   sim["object_offset_mm"] = {3.0, -2.0};

@@ -46,9 +46,14 @@ struct SmallCapture {
     root = mkdtemp(tmpl);
     nlohmann::json cfg;
     if (!ReadJsonFile(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json", cfg).ok()) return;
+    // sim.json's person holds up the white card first, then props the board twice.
     cfg["profiles"]["calibrate-small"] = {
-        {"passes", {{{"pass", "calibration"}, {"count", 13}, {"step_deg", 15.0}, {"start_deg", -90.0},
-                     {"lights", {0, 1}}, {"board_tilts", 2}}}}};
+        {"passes",
+         {{{"pass", "calibration"}, {"subject", "white-card"}, {"count", 1}, {"step_deg", 0.0}, {"lights", {0}},
+           {"exposures", {1.0 / 1024, 1.0 / 512, 1.0 / 256, 1.0 / 128, 1.0 / 64, 1.0 / 32, 1.0 / 16, 1.0 / 8, 0.25, 0.5,
+                          1.0, 2.0}}},
+          {{"pass", "calibration"}, {"count", 13}, {"step_deg", 15.0}, {"start_deg", -90.0},
+           {"lights", {0, 1}}, {"board_tilts", 2}}}}};
     std::ofstream(root + "/rig.json") << cfg.dump(1);
     if (RunCmd(kEtex + " demo --config " + root + "/rig.json --out " + root + "/cap --profile calibrate-small "
                "--clock virtual") != 0)
@@ -118,6 +123,14 @@ TEST(SweepDataset, RecoversTheSimulatedRig) {
     EXPECT_LE(f["normal_deg"].get<double>(), 0.05) << line;
     EXPECT_LE(std::abs(f["offset_mm"].get<double>()), 0.2) << line;
   }
+  // The camera's vignetting, colour cast and tone curve (sim.json's sim.photometry), from the
+  // white card: the flat field and white balance within 1 % of the truth over the image.
+  ASSERT_TRUE(c.photometry_fitted);
+  const nlohmann::json& ph = t["photometry"];
+  EXPECT_LE(ph["flat_field_max_rel"].get<double>(), 0.01);
+  for (int ch = 0; ch < 3; ++ch) EXPECT_LE(std::abs(ph["white_balance_rel"][ch].get<double>()), 0.01) << ch;
+  EXPECT_LE(ph["response_max_rel"].get<double>(), 0.02);
+  EXPECT_EQ(c.photometry.exposures, 12);
 }
 
 TEST(SweepDataset, EtexWritesACalibrationTheRigConfigAccepts) {

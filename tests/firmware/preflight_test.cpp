@@ -70,10 +70,11 @@ TEST(Preflight, ScanSizeBoundsTheRealMessagesTightly) {
   EXPECT_EQ(two.frames, 800u + 240u);
   EXPECT_NEAR(static_cast<double>(two.bytes - size.bytes), 120.0 * RealColourBytes(c),
               120.0 * 8192);
-  // The calibration sweep: per tilt and stop, a frame under each light and one per laser.
+  // The calibration sweep: the white card twice at each of 12 exposures, then per tilt and stop
+  // a frame under each light and one per laser.
   const ScanSize cal = EstimateScanSize(c, c.profiles.at("calibrate"));
-  EXPECT_EQ(cal.frames, 37u * 2u * (2u + 2u));
-  EXPECT_NEAR(static_cast<double>(cal.bytes), 296.0 * RealColourBytes(c), 296.0 * 8192);
+  EXPECT_EQ(cal.frames, 12u * 2u + 37u * 2u * (2u + 2u));
+  EXPECT_NEAR(static_cast<double>(cal.bytes), 320.0 * RealColourBytes(c), 320.0 * 8192);
   // A range finder: one grid a stop.
   RigConfig dense = test::SimRigConfig();
   const ScanSize grid = EstimateScanSize(dense, dense.profiles.at("default"));

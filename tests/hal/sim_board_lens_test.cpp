@@ -56,6 +56,7 @@ void Measure(const RigConfig& c, int tilt, Residuals& out) {
   Status s = SimWorld::Create(c, clock, world);
   if (s.code() == Code::kUnsupported) GTEST_SKIP() << "built without the renderer";
   ASSERT_TRUE(s.ok()) << s.ToString();
+  world->setup = Subject::kBoard;
   world->board_tilt = tilt;
   SimCamera cam(*world);
   ASSERT_TRUE(cam.Start().ok());

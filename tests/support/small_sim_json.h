@@ -55,12 +55,21 @@ inline void DenseRangeScannerJson(nlohmann::json& j) {
   j["calibration"]["scanner"]["scanner_from_table"] = j["sim"]["true_scanner_from_table"];
 }
 
-// rig-config/sim.json with a calibrated lens and the dense range scanner.
+// The tests of the later stages also start from a camera with neither response, colour cast
+// nor vignetting to calibrate (the identity photometry is then exact), and a person who props
+// the board at every request: the photometry's own tests start from sim.json's.
+inline void NeutralCameraJson(nlohmann::json& j) {
+  j["sim"].erase("photometry");
+  j["sim"].erase("person");
+}
+
+// rig-config/sim.json with a calibrated lens, a neutral camera and the dense range scanner.
 inline nlohmann::json SimRigJson() {
   nlohmann::json j;
   std::ifstream in(std::string(ER_SOURCE_DIR) + "/rig-config/sim.json");
   in >> j;
   CalibrateLensJson(j);
+  NeutralCameraJson(j);
   DenseRangeScannerJson(j);
   return j;
 }
