@@ -28,6 +28,9 @@ int RunHull(int argc, char** argv) {
   app.add_option("--erode", o.silhouette.erode_px, "silhouette closing: erode radius (pixels)")->capture_default_str();
   app.add_option("--triangles", o.surface.triangles, "decimation target (0: keep all)")->capture_default_str();
   app.add_option("--smooth", o.surface.smooth_iterations, "Taubin smoothing passes")->capture_default_str();
+  app.add_option("--backdrop", o.backdrop,
+                 "a calibration capture with a backdrop pass (the empty table at the colour pass's stops): "
+                 "silhouettes against it instead of the threshold");
   app.add_flag("--all-views", o.all_views, "carve with every view, also those the data set marks as bad silhouettes");
   app.add_flag("--json", json, "print hull.json on stdout");
   if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;

@@ -1,5 +1,7 @@
 #include "host/hull/hull.h"
 
+#include <memory>
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -56,7 +58,10 @@ HullResult BuildHull(const std::string& dataset, const HullOptions& o) {
     last = now;
   };
   r.poses_path = o.poses.empty() ? DefaultPosesPath(dataset) : o.poses;
-  const std::vector<HullView> views = LoadHullViews(dataset, r.poses_path, o.silhouette, o.all_views);
+  std::unique_ptr<BackdropFrames> backdrop;
+  if (!o.backdrop.empty()) backdrop = std::make_unique<BackdropFrames>(o.backdrop);
+  const std::vector<HullView> views =
+      LoadHullViews(dataset, r.poses_path, o.silhouette, o.all_views, backdrop.get(), o.backdrop_options);
   lap("silhouettes");
   const AlignedBox frustum = FrustumBox(views);
   r.box = CoarseHullBox(views, frustum, o.coarse_cells);

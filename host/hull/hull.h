@@ -1,6 +1,6 @@
 #pragma once
 // `etex hull`: a visual hull from calibrated colour frames. Silhouettes by threshold and
-// morphology, a box from the frusta and a coarse carve, a fine carve as a signed distance,
+// morphology (or against a backdrop capture), a box from the frusta and a coarse carve, a fine carve as a signed distance,
 // marching cubes, smoothing and decimation; scored by how the hull's projection matches each
 // view's silhouette.
 #include <cstdint>
@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/mesh.h"
+#include "host/hull/backdrop_silhouette.h"
 #include "host/hull/carve.h"
 #include "host/hull/hull_surface.h"
 #include "host/hull/silhouette.h"
@@ -19,6 +20,10 @@ namespace er {
 struct HullOptions {
   std::string poses;              // poses file; empty: DefaultPosesPath(dataset)
   SilhouetteOptions silhouette;   // threshold and morphology
+  // A calibration capture with a backdrop pass: silhouettes against the empty table
+  // (backdrop_silhouette.h) in place of the threshold. Empty: the threshold.
+  std::string backdrop;
+  BackdropOptions backdrop_options;
   // 256: a voxel of the dino's box is then about 2 px in its images (128: 5 px, and the outline's
   // error with it); 10 s and 0.68 GB peak on this machine (128: 2.4 s, 0.22 GB).
   int voxels = 256;               // grid voxels per side of the (cubic) fine grid

@@ -5,6 +5,7 @@
 
 #include "common/dataset.h"
 #include "common/dataset_tags.h"
+#include "common/frame_photometry.h"
 #include "common/json_reader.h"
 #include "common/poses.h"
 
@@ -34,8 +35,19 @@ std::map<std::uint64_t, bool> GoodSilhouettes(const std::string& dataset) {
 }  // namespace
 
 std::vector<HullView> LoadHullViews(const std::string& dataset, const std::string& poses_path,
-                                    const SilhouetteOptions& sil, bool all_views) {
+                                    const SilhouetteOptions& sil, bool all_views, const BackdropFrames* backdrop,
+                                    const BackdropOptions& bo) {
   ThrowIfError(sil.Check());
+  ThrowIfError(bo.Check());
+  // The frames' lights and tagged angles, and their photometry, for the backdrop.
+  Dataset ds;
+  Photometry photometry;
+  std::map<std::uint64_t, const FrameTag*> tag_of;
+  if (backdrop) {
+    ThrowIfError(OpenDataset(dataset, ds, /*check=*/false));
+    ThrowIfError(DatasetPhotometry(ds, photometry));
+    for (const FrameTag& t : ds.tags) tag_of[t.seq] = &t;
+  }
   if (!PathExists(poses_path))
     throw Error(poses_path + ": no poses file (give --poses, or run etex align)", Code::kNotFound);
   PosesFile poses;
@@ -57,7 +69,14 @@ std::vector<HullView> LoadHullViews(const std::string& dataset, const std::strin
       throw Error(path + ": image is " + std::to_string(img.width) + "x" + std::to_string(img.height) +
                   " but its intrinsics in " + poses_path + " say " + std::to_string(f.intrinsics.width) + "x" +
                   std::to_string(f.intrinsics.height));
-    v.silhouette = ExtractSilhouette(img, sil);
+    if (backdrop) {
+      const auto t = tag_of.find(f.seq);
+      if (t == tag_of.end()) throw Error(dataset + ": frame seq " + std::to_string(f.seq) + " has no tag", Code::kNotFound);
+      ThrowIfError(CorrectFrame(photometry, img).Prefixed(path));
+      v.silhouette = BackdropSilhouette(img, backdrop->Nearest(t->second->light_id, t->second->commanded_angle_deg), bo);
+    } else {
+      v.silhouette = ExtractSilhouette(img, sil);
+    }
     if (auto it = good.find(f.seq); it != good.end()) v.carve = it->second;
     views.push_back(std::move(v));
   }

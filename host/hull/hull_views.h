@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/geometry.h"
+#include "host/hull/backdrop_silhouette.h"
 #include "host/hull/silhouette.h"
 
 namespace er {
@@ -25,8 +26,11 @@ std::string DefaultPosesPath(const std::string& dataset);
 
 // Views of every frame in the poses file whose image is in the dataset. A data set imported
 // with a list of good silhouettes (capture.json's import.files[].good_silhouette) marks the
-// others carve = false unless `all_views`. Throws er::Error naming the file on bad input.
+// others carve = false unless `all_views`. With `backdrop`, each silhouette is the frame (through
+// the dataset's photometry) against the backdrop of its light at its tagged table angle; else the
+// threshold `sil`. Throws er::Error naming the file on bad input.
 std::vector<HullView> LoadHullViews(const std::string& dataset, const std::string& poses_path,
-                                    const SilhouetteOptions& sil, bool all_views);
+                                    const SilhouetteOptions& sil, bool all_views,
+                                    const BackdropFrames* backdrop = nullptr, const BackdropOptions& bo = {});
 
 }  // namespace er
