@@ -6,7 +6,7 @@
 
 #include "common/srgb.h"
 #include "host/cells/parallel.h"
-#include "host/cells/ycrcb.h"
+#include "host/synth/cell_colours.h"
 
 namespace er {
 
@@ -101,91 +101,14 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
   });
 
   // 2. The synthesised row of every cell in view (Eq. 15), once per cell.
-  const std::size_t cells = m.model.cells.size();
-  std::vector<std::uint8_t> need(cells, 0);
-  for (std::size_t p = 0; p < P; ++p)
-    if (face[p] >= 0 && cell_of_face[face[p]] >= 0) need[cell_of_face[face[p]]] = 1;
+  std::vector<std::uint8_t> need = CellColours::CellsOfFaces(m, options.light_id, face);
   for (std::int32_t f : sub_face)
     if (f >= 0 && cell_of_face[f] >= 0) need[cell_of_face[f]] = 1;
-  // Chart cells also need the rows their rims borrow from (need 2: a source only).
-  auto chart_of = [&](std::size_t c) -> const Chart& { return m.atlas->charts[m.model.cells[c].cell_id]; };
-  if (m.atlas)
-    for (std::size_t c = 0; c < cells; ++c)
-      if (need[c] == 1)
-        for (const RimTexel& t : chart_of(c).rim)
-          if (t.face >= 0 && cell_of_face[t.face] >= 0 && !need[cell_of_face[t.face]]) need[cell_of_face[t.face]] = 2;
-  std::vector<std::size_t> offset(cells + 1, 0);
-  for (std::size_t c = 0; c < cells; ++c)
-    offset[c + 1] = offset[c] + (need[c] ? static_cast<std::size_t>(m.model.cells[c].basis.dims()) : 0);
-  std::vector<float> rows(offset[cells]);
-  std::vector<std::uint8_t> state(cells, 0);  // 0 none, 1 own, 2 approximate
-  ParallelFor(cells, threads, 256, [&](std::size_t c, int) {
-    if (!need[c]) return;
-    std::vector<float> g;
-    bool approx = false;
-    if (!coefficients.Row(m, c, g, approx)) return;
-    const CellBasis& b = m.model.cells[c].basis;
-    if (static_cast<int>(g.size()) != b.k()) throw Error("coefficient row of the wrong length");
-    SynthesizeRow(b, g, std::span<float>(rows.data() + offset[c], b.dims()));
-    state[c] = approx ? 2 : 1;
-  });
-
-  // 2b. Chart cells: each row extended by its rim, Y then Cr then Cb (chart_atlas.h, ExtendRow).
-  std::vector<std::size_t> ext(cells + 1, 0);
-  if (m.atlas)
-    for (std::size_t c = 0; c < cells; ++c) {
-      const bool drawn = need[c] == 1 && state[c] != 0;
-      ext[c + 1] = ext[c] + (drawn ? static_cast<std::size_t>(chart_of(c).ext_texels() + 2 * chart_of(c).ext_blocks()) : 0);
-    }
-  std::vector<float> ext_rows(ext[cells]);
-  if (m.atlas)
-    ParallelFor(cells, threads, 64, [&](std::size_t c, int) {
-      if (ext[c + 1] == ext[c]) return;
-      const Chart& ch = chart_of(c);
-      const int Y = ch.ext_texels(), C = ch.ext_blocks();
-      float* y = ext_rows.data() + ext[c];
-      const auto source = [&](std::int32_t f) -> const float* {
-        const std::int32_t s = cell_of_face[f];
-        return s >= 0 && state[s] != 0 ? rows.data() + offset[s] : nullptr;
-      };
-      ExtendRow(*m.atlas, ch, rows.data() + offset[c], source, y, y + Y, y + Y + C);
-    });
+  const CellColours cells(m, coefficients, options.light_id, std::move(need), threads);
 
   // 3. Texel lookup and colour.
-  // Colour (0..255 RGB) at a hit; false when the cell has no coefficients.
   auto colour = [&](std::int32_t f, float b1, float b2, float rgb[3], std::uint8_t& source) {
-    const int c = cell_of_face[f];
-    if (c < 0 || state[c] == 0) {
-      source = kPixelNoCell;
-      rgb[0] = rgb[1] = rgb[2] = 0;
-      return;
-    }
-    source = state[c] == 1 ? kPixelOwnRow : kPixelApproxRow;
-    float Y = 0, Cr = 0, Cb = 0;
-    auto mix = [&](const auto& wy, const auto& wc, const float* y, const float* cr, const float* cb) {
-      for (int i = 0; i < wy.count; ++i) Y += wy.weight[i] * y[wy.index[i]];
-      for (int i = 0; i < wc.count; ++i) {
-        Cr += wc.weight[i] * cr[wc.index[i]];
-        Cb += wc.weight[i] * cb[wc.index[i]];
-      }
-    };
-    if (m.atlas) {
-      const Chart& ch = chart_of(c);
-      const Eigen::Vector3i& F = m.mesh.faces[f];
-      const Eigen::Vector3d v0 = m.mesh.vertices[F[0]].cast<double>();
-      const Eigen::Vector3d P = v0 + b1 * (m.mesh.vertices[F[1]].cast<double>() - v0) +
-                                b2 * (m.mesh.vertices[F[2]].cast<double>() - v0);
-      const Eigen::Vector2d uv = ch.Grid(P);
-      const float* y = ext_rows.data() + ext[c];
-      const int n = ch.ext_texels(), b = ch.ext_blocks();
-      mix(ch.LumaWeights(uv.x(), uv.y()), ch.ChromaWeights(uv.x(), uv.y()), y, y + n, y + n + b);
-    } else {
-      const CellLayout& L = m.layouts[c];
-      const float* r = rows.data() + offset[c];
-      mix(L.LumaWeights(b1, b2), L.ChromaWeights(b1, b2), r, r + L.texels(), r + L.texels() + L.blocks());
-    }
-    YCrCbToRgb(Y, Cr, Cb, rgb);
-    for (int k = 0; k < 3; ++k) rgb[k] = std::clamp(rgb[k], 0.0f, 255.0f);
+    cells.Colour(f, b1, b2, rgb, source);
   };
   ParallelFor(static_cast<std::size_t>(H), threads, 4, [&](std::size_t y, int) {
     for (int x = 0; x < W; ++x) {
