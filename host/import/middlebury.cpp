@@ -8,23 +8,18 @@
 #include <sstream>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
-#include "common/atomic_file.h"
-#include "common/crc32c.h"
-#include "common/dataset.h"
-#include "common/frame_tag.h"
 #include "common/image_io.h"
 #include "common/log.h"
-#include "common/poses.h"
 #include "common/status.h"
+#include "host/import/camera_ring.h"
+#include "host/import/imported_capture.h"
+#include "host/import/range_dataset.h"
 
 namespace er {
 namespace fs = std::filesystem;
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct ParCamera {
   std::string name;  // image file name, relative to the folder
@@ -144,55 +139,12 @@ std::vector<std::string> ReadGoodList(const std::string& path, const std::vector
   return good;
 }
 
-// The ring the cameras lie on: its axis (normal of the best plane through the camera centres)
-// and centre. The axis sign is chosen so the table angles grow with the file order.
-struct Ring {
-  Vec3 centre;
-  Vec3 axis;
-  Vec3 x;  // towards the first camera
-};
-
-Ring FitRing(const std::vector<Vec3>& centres) {
-  Ring ring;
-  ring.centre = Vec3::Zero();
-  for (const Vec3& c : centres) ring.centre += c;
-  ring.centre /= static_cast<double>(centres.size());
-  Mat3 cov = Mat3::Zero();
-  for (const Vec3& c : centres) cov += (c - ring.centre) * (c - ring.centre).transpose();
-  Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
-  ring.axis = eig.eigenvectors().col(0);  // smallest spread: the plane's normal
-  const Vec3 d0 = centres[0] - ring.centre;
-  ring.x = (d0 - d0.dot(ring.axis) * ring.axis).normalized();
-  return ring;
-}
-
-// Azimuth of a camera centre about the ring's axis, degrees, counter-clockwise about the axis.
-double Azimuth(const Ring& ring, const Vec3& c) {
-  const Vec3 y = ring.axis.cross(ring.x);
-  const Vec3 d = c - ring.centre;
-  return std::atan2(d.dot(y), d.dot(ring.x)) * 180.0 / kPi;
-}
-
-double Wrap360(double a) {
-  a = std::fmod(a, 360.0);
-  return a < 0 ? a + 360.0 : a;
-}
-
-std::string SessionIdFor(const std::string& dir) {
-  std::string name = fs::path(dir).lexically_normal().filename().string();
-  if (name.empty()) name = fs::path(dir).lexically_normal().parent_path().filename().string();
-  std::string id = "middlebury-";
-  for (char c : name) id += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
-  return id;
-}
-
 }  // namespace
 
 void ImportMiddlebury(const std::string& dir, const std::string& out) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error(dir + ": no such folder", Code::kNotFound);
-  if (fs::exists(fs::path(out) / kCaptureFile, ec) || fs::exists(fs::path(out) / kTagsFile, ec))
-    throw Error(out + ": already holds a capture; import into a new folder");
+  CheckImportTarget(out);
   const std::string par_path = FindBySuffix(dir, "_par.txt", true);
   const std::vector<ParCamera> cams = ReadPar(par_path);
   const std::vector<std::string> good =
@@ -216,113 +168,47 @@ void ImportMiddlebury(const std::string& dir, const std::string& out) {
                   " image " + img_path);
   }
 
-  std::vector<Pose3> cam_from_world(cams.size());
+  ImportedCapture capture;
+  capture.format = "middlebury";
+  capture.session = ImportSessionId(capture.format, dir);
   std::vector<Vec3> centres;
-  for (std::size_t i = 0; i < cams.size(); ++i) {
-    Pose3 p = Pose3::Identity();
-    p.linear() = cams[i].r;
-    p.translation() = cams[i].t;
-    cam_from_world[i] = p;
-    centres.push_back(-cams[i].r.transpose() * cams[i].t);
-  }
-  // The frames carry no table angle: the rig's convention turns the object by +a, which moves
-  // the camera by -a about the axis, so a = -(azimuth - first azimuth).
-  Ring ring = FitRing(centres);
-  std::vector<double> angle(cams.size(), 0.0);
-  if (cams.size() >= 3) {
-    auto angles_for = [&](const Ring& r) {
-      std::vector<double> a(cams.size());
-      const double a0 = Azimuth(r, centres[0]);
-      for (std::size_t i = 0; i < cams.size(); ++i) a[i] = Wrap360(a0 - Azimuth(r, centres[i])) + 0.0;
-      return a;
-    };
-    angle = angles_for(ring);
-    if (angle[1] > 180.0) {
-      ring.axis = -ring.axis;
-      angle = angles_for(ring);
-    }
-  }
-
-  const std::string session = SessionIdFor(dir);
-  ThrowIfError(MakeDirs(out + "/colour"));
-  ThrowIfError(MakeDirs(out + "/ground_truth"));
-  std::string tags;
-  PosesFile poses;
+  for (const ParCamera& c : cams) centres.push_back(-c.r.transpose() * c.t);
+  const RingAngles ring = TableAnglesFromRing(centres);
   nlohmann::json files = nlohmann::json::array();
   for (std::size_t i = 0; i < cams.size(); ++i) {
-    FrameTag t;
-    t.session_id = session;
-    t.seq = i + 1;
-    t.pass = Pass::kColour;
-    t.light_id = 0;
-    t.step_index = static_cast<int>(i);
-    t.commanded_angle_deg = angle[i];
-    t.measured_angle_deg = angle[i];
-    t.device = "middlebury:" + cams[i].name;
-    t.pixel_format = "RGB24";
-    t.width = images[i].width;
-    t.height = images[i].height;
-    t.payload_crc32c = Crc32c(0, images[i].data.data(), images[i].data.size());
-    ThrowIfError(WritePng(out + "/" + FrameFileName(t), images[i]));
-    tags += t.ToJson().dump() + "\n";
-
-    FramePose f;
-    f.seq = t.seq;
-    f.file = FrameFileName(t);
-    f.light_id = 0;
-    f.table_angle_deg = angle[i];
-    f.cam_from_world = cam_from_world[i];
+    ImportedView v;
+    v.source = cams[i].name;
+    v.image = std::move(images[i]);
+    v.cam_from_world.linear() = cams[i].r;
+    v.cam_from_world.translation() = cams[i].t;
+    v.table_angle_deg = ring.angle_deg[i];
     const Mat3& k = cams[i].k;
-    f.intrinsics.width = images[i].width;
-    f.intrinsics.height = images[i].height;
-    f.intrinsics.fx = k(0, 0);
-    f.intrinsics.fy = k(1, 1);
+    v.intrinsics.width = v.image.width;
+    v.intrinsics.height = v.image.height;
+    v.intrinsics.fx = k(0, 0);
+    v.intrinsics.fy = k(1, 1);
     // Middlebury's K puts the first pixel's centre at (0, 0); ours puts it at (0.5, 0.5).
-    f.intrinsics.cx = k(0, 2) + 0.5;
-    f.intrinsics.cy = k(1, 2) + 0.5;
-    poses.frames.push_back(f);
+    v.intrinsics.cx = k(0, 2) + 0.5;
+    v.intrinsics.cy = k(1, 2) + 0.5;
+    capture.views.push_back(std::move(v));
     const bool is_good = std::find(good.begin(), good.end(), cams[i].name) != good.end();
-    files.push_back({{"seq", t.seq}, {"source", cams[i].name}, {"good_silhouette", is_good}});
+    files.push_back({{"seq", i + 1}, {"source", cams[i].name}, {"good_silhouette", is_good}});
   }
   const auto vec = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-  poses.extra = {{"source", "middlebury " + par_path},
-                 {"note", "the data set's own calibration; world = the Middlebury frame; "
-                          "table_angle_deg = camera azimuth about the fitted ring axis"}};
-  ThrowIfError(WritePoses(out + "/ground_truth/poses.json", poses));
-
-  const std::uint64_t n = cams.size();
-  const double step = n > 1 ? angle[1] - angle[0] : 0.0;
-  nlohmann::json import_info = {{"format", "middlebury"},
-                                {"source", fs::absolute(dir).lexically_normal().string()},
-                                {"par_file", fs::path(par_path).filename().string()},
-                                {"files", files},
-                                {"has_good_silhouette_list", !good.empty()},
-                                // The dark cloth behind the object lies below this, the object above
-                                // (the authors' silhouette threshold; etex align's silhouette term reads it).
-                                {"object_level", kMiddleburyObjectLevel},
-                                {"ring", {{"centre_world", vec(ring.centre)}, {"axis_world", vec(ring.axis)}}}};
-  nlohmann::json capture = {
-      {"session_id", session},
-      {"profile", "import-middlebury"},
-      {"rig_name", "middlebury"},
-      {"started_unix_ms", 0},
-      {"passes", {{{"pass", "colour"}, {"count", n}, {"lights", {0}}, {"start_deg", 0.0}, {"step_deg", step}}}},
-      {"status", "complete"},
-      {"start_seq", 0},
-      {"attachments", nlohmann::json::array()},
-      {"end", {{"seq", n + 1}, {"status", "complete"}, {"reason", ""}, {"messages", n + 2},
-               {"frames", {{"colour", n}, {"range", 0}, {"calibration", 0}}}}},
-      {"received", {{"colour", n}, {"range", 0}, {"calibration", 0}}},
-      {"import", import_info}};
-  // No rig ran this capture: the rig-config says so, the calibration holds only the camera.
-  nlohmann::json rig = {{"name", "middlebury"}, {"imported", true}};
-  nlohmann::json calib = {{"camera", {{"intrinsics", IntrinsicsToJson(poses.frames[0].intrinsics)}}},
-                          {"note", "per-frame cameras are in ground_truth/poses.json"}};
-  ThrowIfError(WriteFileAtomic(out + "/" + kRigConfigFile, rig.dump(1) + "\n"));
-  ThrowIfError(WriteFileAtomic(out + "/" + kCalibrationFile, calib.dump(1) + "\n"));
-  ThrowIfError(WriteFileAtomic(out + "/" + kTagsFile, tags));
-  ThrowIfError(WriteFileAtomic(out + "/" + kCaptureFile, capture.dump(1) + "\n"));
-  Log("import")->info("middlebury: {} views from {} into {} (ring step {:.2f} deg)", n, par_path, out, step);
+  capture.poses_extra = {{"source", "middlebury " + par_path},
+                         {"note", "the data set's own calibration; world = the Middlebury frame; "
+                                  "table_angle_deg = camera azimuth about the fitted ring axis"}};
+  capture.import_info = {{"source", fs::absolute(dir).lexically_normal().string()},
+                         {"par_file", fs::path(par_path).filename().string()},
+                         {"files", files},
+                         {"has_good_silhouette_list", !good.empty()},
+                         // The dark cloth behind the object lies below this, the object above
+                         // (the authors' silhouette threshold; etex align's silhouette term reads it).
+                         {"object_level", kMiddleburyObjectLevel},
+                         {"ring", {{"centre_world", vec(ring.ring.centre)}, {"axis_world", vec(ring.ring.axis)}}}};
+  WriteImportedCapture(out, capture);
+  const double step = cams.size() > 1 ? ring.angle_deg[1] - ring.angle_deg[0] : 0.0;
+  Log("import")->info("middlebury: {} views from {} into {} (ring step {:.2f} deg)", cams.size(), par_path, out, step);
 }
 
 }  // namespace er
