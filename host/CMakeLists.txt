@@ -1,5 +1,5 @@
 # Host stages: one library per folder, each run by one etex subcommand (exe/).
-foreach(stage receive info eigen reconstruct cells synth align hull report import)
+foreach(stage receive info eigen reconstruct cells synth align hull report import export)
   file(GLOB SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   add_library(er_host_${stage} ${SRC})
   target_link_libraries(er_host_${stage} PUBLIC er_common er_dataset)
@@ -26,6 +26,10 @@ target_link_libraries(er_host_reconstruct PRIVATE Open3D::Open3D)
 find_package(OpenMP REQUIRED)
 target_link_libraries(er_host_reconstruct PRIVATE OpenMP::OpenMP_CXX)
 target_link_libraries(er_host_hull PRIVATE er_raycast Open3D::Open3D opencv_core opencv_imgproc)
+# Exports: the texture is baked through synth, the masks ray-cast, one-channel PNGs by OpenCV.
+target_link_libraries(er_host_export PUBLIC er_host_synth er_raycast PRIVATE opencv_core opencv_imgcodecs)
+# etex import colmap reads the text model through host/export/colmap_model.h, and JPEG images.
+target_link_libraries(er_host_import PRIVATE er_host_export opencv_core opencv_imgcodecs opencv_imgproc)
 # Mesh simplification for the appearance model (host/cells/mesh_simplify.cpp).
 target_link_libraries(er_host_cells PRIVATE Open3D::Open3D)
 
@@ -38,3 +42,4 @@ target_link_libraries(etex PRIVATE er_host_hull)
 target_link_libraries(etex PRIVATE er_host_import er_host_reconstruct)
 target_link_libraries(etex PRIVATE er_host_report)
 target_link_libraries(etex PRIVATE er_host_calibrate)
+target_link_libraries(etex PRIVATE er_host_export)

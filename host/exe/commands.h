@@ -25,6 +25,7 @@ int RunReconstruct(int argc, char** argv);
 int RunInterp(int argc, char** argv);
 int RunSimplify(int argc, char** argv);
 int RunCalibrate(int argc, char** argv);
+int RunExport(int argc, char** argv);
 
 // CLI11's NonNegativeNumber / PositiveNumber print DBL_MAX in their message; these say what
 // they want.
