@@ -1,9 +1,11 @@
 // etex import stanford-range FILES... --angles DEG,... [--axis X,Y,Z] --out DATASET
 // etex import ply|obj FILES... [--angles DEG,...] [--axis X,Y,Z] --out DATASET
 // etex import middlebury DIR --out DATASET
+// etex import colmap DIR [--images IMAGES] --out DATASET
 #include <cstdio>
 
 #include "host/exe/commands.h"
+#include "host/import/colmap_import.h"
 #include "host/import/middlebury.h"
 #include "host/import/scan_import.h"
 
@@ -12,10 +14,10 @@ namespace er {
 int RunImport(int argc, char** argv) {
   std::string log_level = "info", angles, axis, view = "0,0,1";
   std::vector<std::string> files;
-  std::string out, dir;
+  std::string out, dir, images;
   CLI::App app{"Bring outside data into a new dataset folder that etex info accepts and the "
                "stages read: range scans and point clouds as a range pass (with table angles), "
-               "Middlebury multi-view images as a colour pass.",
+               "Middlebury multi-view images or a COLMAP model with its images as a colour pass.",
                "etex import"};
   app.require_subcommand(1);
   auto scans_options = [&](CLI::App* sub, bool angles_required) {
@@ -42,8 +44,17 @@ int RunImport(int argc, char** argv) {
   CLI::App* mb = app.add_subcommand("middlebury", "a Middlebury multi-view folder (*_par.txt)");
   mb->add_option("dir", dir, "the folder with the images and *_par.txt")->required();
   mb->add_option("--out", out, "the dataset folder to create")->required();
+  CLI::App* colmap = app.add_subcommand(
+      "colmap", "a COLMAP text model (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV cameras) and its images");
+  colmap->add_option("dir", dir, "the model folder (cameras.txt, images.txt) or a project with sparse/0")->required();
+  colmap->add_option("--images", images, "the images folder (default DIR/images, else the model folder)");
+  colmap->add_option("--out", out, "the dataset folder to create")->required();
   if (int rc = ParseCli(app, argc, argv, log_level); rc >= 0) return rc;
 
+  if (colmap->parsed()) {
+    ImportColmap({dir, images, out});
+    return kExitOk;
+  }
   if (mb->parsed()) {
     ImportMiddlebury(dir, out);
     return kExitOk;
