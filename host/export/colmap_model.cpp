@@ -7,6 +7,8 @@
 #include <map>
 #include <sstream>
 
+#include <Eigen/SVD>
+
 #include "common/atomic_file.h"
 #include "common/status.h"
 
@@ -76,6 +78,15 @@ const std::vector<ColmapCameraModel> kModels = {
        return p[9] == 0 && p[10] == 0 && p[11] == 0;
      }},
 };
+
+// A quaternion holds only rotations: a matrix given to a few digits (Middlebury's, 1e-6) is
+// written as the rotation nearest it (U V^T of its SVD), not whatever a quaternion formula makes of it.
+Mat3 NearestRotation(const Mat3& m) {
+  const Eigen::JacobiSVD<Mat3> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 r = svd.matrixU() * svd.matrixV().transpose();
+  if (r.determinant() < 0) r = svd.matrixU() * Eigen::Vector3d(1, 1, -1).asDiagonal() * svd.matrixV().transpose();
+  return r;
+}
 
 std::string Num(double v) {
   char buf[40];
@@ -261,7 +272,7 @@ void WriteColmapText(const std::string& dir, const ColmapModel& model) {
                      "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
                      "# Number of images: " + std::to_string(model.images.size()) + "\n";
   for (const ColmapImage& im : model.images) {
-    Eigen::Quaterniond q(im.cam_from_world.linear());
+    Eigen::Quaterniond q(NearestRotation(im.cam_from_world.linear()));
     q.normalize();
     if (q.w() < 0) q.coeffs() = -q.coeffs();
     const Vec3& t = im.cam_from_world.translation();
