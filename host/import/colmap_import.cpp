@@ -55,8 +55,14 @@ bool SafeName(const std::string& name) {
 
 }  // namespace
 
+Status ColmapImportOptions::Check() const {
+  if (dir.empty()) return {Code::kInvalidArgument, "import colmap: no model folder"};
+  if (out.empty()) return {Code::kInvalidArgument, "import colmap: no --out"};
+  return Status::Ok();
+}
+
 void ImportColmap(const ColmapImportOptions& o) {
-  if (o.out.empty()) throw Error("import colmap: no --out");
+  ThrowIfError(o.Check());
   CheckImportTarget(o.out);
   const std::string model_dir = ModelFolder(o.dir);
   const std::string images_dir = ImagesFolder(o, model_dir);

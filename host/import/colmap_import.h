@@ -6,6 +6,8 @@
 // world frame and its unit are COLMAP's.
 #include <string>
 
+#include "common/status.h"
+
 namespace er {
 
 struct ColmapImportOptions {
@@ -15,6 +17,8 @@ struct ColmapImportOptions {
   std::string images;
   // The dataset folder to create.
   std::string out;
+
+  Status Check() const;
 };
 
 // Throws er::Error naming the file (and line) at fault.
