@@ -30,6 +30,9 @@ if(NOT ER_BOARD_ONLY)
   er_test_area(cells er_host_synth er_host_cells er_hal_sim er_dataset)
   er_test_area(align er_host_align er_hal_sim er_dataset opencv_calib3d)
   er_test_area(calibrate er_host_calibrate opencv_imgcodecs)
+  # The exports read back by their reference tools (colmap, node's gltf-validator: scripts/deps).
+  er_test_area(export er_host_export er_host_import er_host_synth er_host_cells er_hal_sim er_dataset Open3D::Open3D
+               opencv_core opencv_imgcodecs)
   er_test_area(integration er_firmware er_host_receive er_host_info er_dataset er_hal_sim er_asio)
 endif()
 
