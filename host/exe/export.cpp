@@ -20,7 +20,9 @@ int RunExport(int argc, char** argv) {
   app.add_option("dataset", o.dataset, "the capture folder")->required();
   app.add_option("--format", format, ExportFormatNames())->required();
   app.add_option("--out", o.out, "the output folder (created)")->required();
-  app.add_option("--mesh", o.mesh, "the mesh (default DATASET/etex/mesh.ply, else DATASET/ground_truth/mesh.ply)");
+  app.add_option("--mesh", o.mesh,
+                 "the mesh (default DATASET/etex/mesh.ply, else DATASET/ground_truth/mesh.ply; gltf, obj: the mesh "
+                 "the model was cut from)");
   app.add_option("--poses", o.poses,
                  "colmap, nerf: the poses (default DATASET/etex/poses.json, else DATASET/ground_truth/poses.json)");
   app.add_option("--model", o.model, "gltf, obj: the model to bake the texture from (default DATASET/etex/model.etex)");

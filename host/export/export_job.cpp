@@ -29,7 +29,8 @@ Status ExportOptions::Check() const {
 
 ExportOptions ExportOptions::Resolved() const {
   ExportOptions o = *this;
-  if (o.mesh.empty()) o.mesh = FirstExisting({dataset + "/etex/mesh.ply", dataset + "/ground_truth/mesh.ply"});
+  if (o.mesh.empty() && !ExportFormatInfo(format).needs_texture)
+    o.mesh = FirstExisting({dataset + "/etex/mesh.ply", dataset + "/ground_truth/mesh.ply"});
   if (o.poses.empty()) o.poses = FirstExisting({dataset + "/etex/poses.json", dataset + "/ground_truth/poses.json"});
   if (o.model.empty()) o.model = dataset + "/etex/model.etex";
   return o;
@@ -44,10 +45,11 @@ nlohmann::json RunExport(const ExportOptions& options) {
 
   ExportInputs in;
   in.dataset = o.dataset;
-  nlohmann::json inputs = {{"mesh", o.mesh}};
+  nlohmann::json inputs = nlohmann::json::object();
   if (row.needs_texture) {
     // The model's own mesh (checked against its CRC), so every triangle has its cell.
     std::unique_ptr<SynthModel> m = SynthModel::Open(ReadModel(o.model), o.mesh);
+    inputs["mesh"] = o.mesh.empty() ? m->meta.mesh_path : o.mesh;
     in.texture = BakeTexture(*m, o.bake);
     in.texture_angle_deg = o.bake.angle_deg;
     in.mesh = m->mesh;
@@ -57,9 +59,11 @@ nlohmann::json RunExport(const ExportOptions& options) {
                          {"faces_without_cell", in.texture->faces_without_cell}};
   } else {
     ThrowIfError(ReadMeshPly(o.mesh, in.mesh));
+    inputs["mesh"] = o.mesh;
   }
-  ThrowIfError(in.mesh.Validate(o.mesh));
-  if (in.mesh.faces.empty()) throw Error(o.mesh + ": the mesh has no triangles");
+  const std::string mesh_name = inputs["mesh"].get<std::string>();
+  ThrowIfError(in.mesh.Validate(mesh_name));
+  if (in.mesh.faces.empty()) throw Error(mesh_name + ": the mesh has no triangles");
   if (row.needs_poses) {
     ThrowIfError(ReadPoses(o.poses, in.poses));
     if (in.poses.frames.empty()) throw Error(o.poses + ": no frames");

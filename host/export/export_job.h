@@ -16,17 +16,19 @@ struct ExportOptions {
   ExportFormat format = ExportFormat::kColmap;
   // Output folder (created).
   std::string out;
-  // The mesh (PLY); "" = DATASET/etex/mesh.ply, else DATASET/ground_truth/mesh.ply.
+  // The mesh (PLY); "" = DATASET/etex/mesh.ply, else DATASET/ground_truth/mesh.ply; for the
+  // texture formats "" = the mesh the model was cut from.
   std::string mesh;
   // The poses; "" = DATASET/etex/poses.json (etex align), else DATASET/ground_truth/poses.json.
   std::string poses;
-  // The model a texture is baked from; "" = DATASET/etex/model.etex. Its mesh must be `mesh`.
+  // The model a texture is baked from; "" = DATASET/etex/model.etex. Its mesh must be `mesh`
+  // (the model records the mesh file's CRC).
   std::string model;
   // Texture: the table angle (degrees), the light (-1: the model's first) and the side (px).
   BakeOptions bake;
 
   Status Check() const;
-  // The defaults filled in where the fields are empty (only those the format uses).
+  // The defaults filled in where the fields are empty.
   ExportOptions Resolved() const;
 };
 
