@@ -23,9 +23,8 @@ class CellColours {
   static std::vector<std::uint8_t> CellsOfFaces(const SynthModel& m, int light_id,
                                                 const std::vector<std::int32_t>& faces);
 
-  // Colour (0..255 RGB, unclamped floats clamped to 0..255) at barycentrics (b1, b2) of face
-  // `f`; `source` is kPixelOwnRow, kPixelApproxRow, or kPixelNoCell (black) when the face has no
-  // cell or its cell no row.
+  // RGB (floats in 0..255) at barycentrics (b1, b2) of face `f`; `source` is kPixelOwnRow,
+  // kPixelApproxRow, or kPixelNoCell (black) when the face has no cell or its cell no row.
   void Colour(std::int32_t f, float b1, float b2, float rgb[3], std::uint8_t& source) const;
 
  private:

@@ -107,16 +107,13 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
   const CellColours cells(m, coefficients, options.light_id, std::move(need), threads);
 
   // 3. Texel lookup and colour.
-  auto colour = [&](std::int32_t f, float b1, float b2, float rgb[3], std::uint8_t& source) {
-    cells.Colour(f, b1, b2, rgb, source);
-  };
   ParallelFor(static_cast<std::size_t>(H), threads, 4, [&](std::size_t y, int) {
     for (int x = 0; x < W; ++x) {
       const std::size_t p = y * W + x;
       if (face[p] < 0) continue;
       out.alpha[p] = 255;
       float rgb[3];
-      colour(face[p], bary[2 * p], bary[2 * p + 1], rgb, out.source[p]);
+      cells.Colour(face[p], bary[2 * p], bary[2 * p + 1], rgb, out.source[p]);
       std::uint8_t* o = out.rgb.At(x, static_cast<int>(y));
       for (int k = 0; k < 3; ++k) o[k] = static_cast<std::uint8_t>(std::lround(rgb[k]));
     }
@@ -130,7 +127,7 @@ SynthImage RenderView(const SynthModel& m, const Pose3& cam_from_world, const In
       if (sub_face[q] < 0) continue;
       float rgb[3];
       std::uint8_t src = kPixelBackground;
-      colour(sub_face[q], sub_bary[2 * q], sub_bary[2 * q + 1], rgb, src);
+      cells.Colour(sub_face[q], sub_bary[2 * q], sub_bary[2 * q + 1], rgb, src);
       source = std::max(source, src);
       for (int k = 0; k < 3; ++k) sum[k] += SrgbToLinear255(rgb[k]);
       ++hits;

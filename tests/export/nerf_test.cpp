@@ -101,6 +101,7 @@ TEST(NerfExport, MasksAreTheObjectsSilhouette) {
   RunExport(o);
   nlohmann::json j;
   std::ifstream(tmp.path() + "/nerf/transforms.json") >> j;
+  double worst = 0;
   for (std::size_t i = 0; i < d.poses.frames.size(); ++i) {
     const std::string path = tmp.path() + "/nerf/" + j["frames"][i]["mask_path"].get<std::string>();
     const cv::Mat mask = cv::imread(path, cv::IMREAD_UNCHANGED);
@@ -120,8 +121,11 @@ TEST(NerfExport, MasksAreTheObjectsSilhouette) {
         disagree += lit != (m == 255);
       }
     EXPECT_GT(in_mask, 500u) << path;
-    EXPECT_LT(static_cast<double>(disagree), 0.08 * static_cast<double>(object)) << path;
+    const double fraction = static_cast<double>(disagree) / static_cast<double>(object);
+    EXPECT_LT(fraction, 0.08) << path;
+    worst = std::max(worst, fraction);
   }
+  std::printf("masks against the frames' object pixels: at worst %.2f %% of them differ\n", 100 * worst);
 }
 
 }  // namespace
