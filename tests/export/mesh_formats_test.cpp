@@ -102,6 +102,7 @@ TEST(GltfExport, TheKhronosValidatorFindsNoError) {
   Export(ExportFormat::kGltf, tmp.path(), 45.0);
   std::string out;
   const int rc = test::RunCommand("node " + validator + "/validate.mjs " + tmp.path() + "/mesh.glb", out);
+  ASSERT_NE(out.find('{'), std::string::npos) << "no report from the validator: " << out;
   nlohmann::json report = nlohmann::json::parse(out.substr(out.find('{')), nullptr, false);
   ASSERT_FALSE(report.is_discarded()) << out;
   EXPECT_EQ(rc, 0) << out;
