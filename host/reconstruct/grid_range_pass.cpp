@@ -37,6 +37,7 @@ class GridPass final : public RangePassKind {
     report["range_pass"] = Name();
     report["world"] = out.registration["world"];
     report["axis_source"] = scans.axis_source;
+    report["registration"]["session"] = d.capture.value("session_id", std::string());
     for (std::size_t i = 0; i < report["scans"].size(); ++i) {
       report["scans"][i]["world_from_scan"] = out.registration["scans"][i]["world_from_scan"];
       report["scans"][i]["table_angle_deg"] = scans.angles_deg[i];

@@ -60,7 +60,15 @@ ReconstructResult ReconstructClouds(const std::vector<ScanCloud>& clouds,
   if (o.deterministic) surface.threads = 1;
   out.registration = RegisterScans(clouds, angles_deg, o.registration);
   log->info("registration: {:.2f} s", out.registration.seconds);
-  out.mesh = BuildSurface(clouds, out.registration.world_from_scan, surface, &out.surface);
+  // Scans left unregistered stay out of the surface: merged at a wrong pose they would spoil it.
+  std::vector<ScanCloud> placed;
+  std::vector<Pose3> world_from_placed;
+  for (std::size_t i = 0; i < clouds.size(); ++i) {
+    if (out.registration.scans[i].placement == ScanPlacement::kUnregistered) continue;
+    placed.push_back(clouds[i]);
+    world_from_placed.push_back(out.registration.world_from_scan[i]);
+  }
+  out.mesh = BuildSurface(placed, world_from_placed, surface, &out.surface);
   log->info("surface: {} triangles, {:.2f} s", out.mesh.faces.size(), out.surface.seconds);
   out.seconds = scan_seconds +
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -71,20 +79,53 @@ nlohmann::json RegistrationJson(const std::vector<std::string>& files,
                                 const RegistrationResult& r) {
   nlohmann::json scans = nlohmann::json::array();
   for (std::size_t i = 0; i < r.world_from_scan.size(); ++i) {
+    const bool left_out =
+        i < r.scans.size() && r.scans[i].placement == ScanPlacement::kUnregistered;
     scans.push_back({{"file", i < files.size() ? files[i] : std::to_string(i)},
-                     {"world_from_scan", PoseToJson(r.world_from_scan[i])}});
+                     {"world_from_scan", left_out ? nlohmann::json() : PoseToJson(r.world_from_scan[i])}});
   }
   return {{"scans", scans}};
+}
+
+nlohmann::json ScanRegistrationJson(const ScanRegistration& s) {
+  nlohmann::json j = {{"placement", ScanPlacementName(s.placement)},
+                      {"tagged", s.tagged},
+                      {"prior_rejected", s.prior_rejected}};
+  if (s.placement == ScanPlacement::kUnregistered) return j;
+  j["refined"] = true;  // ICP against the placed scans, the pose graph, the multi-view ICP
+  if (s.placement != ScanPlacement::kReference) j["placement_overlap"] = s.placement_overlap;
+  if (s.placement == ScanPlacement::kGlobal) {
+    j["placed_against"] = s.placed_against;
+    j["global_overlap"] = s.global_overlap;
+  }
+  j["overlap"] = s.overlap;
+  j["rms_point_to_plane_m"] = s.rms;
+  return j;
 }
 
 nlohmann::json ReconstructReportJson(const std::vector<std::string>& files,
                                      const ReconstructResult& r) {
   nlohmann::json j = RegistrationJson(files, r.registration);
+  const RegistrationResult& reg = r.registration;
   for (std::size_t i = 0; i < j["scans"].size() && i < r.scan_points.size(); ++i) {
     j["scans"][i]["points"] = r.scan_points[i];
-    j["scans"][i]["angle_offset_deg"] = r.registration.offsets_deg[i];
-    if (i < r.registration.turn_deg.size()) j["scans"][i]["turn_deg"] = r.registration.turn_deg[i];
+    j["scans"][i]["angle_offset_deg"] = reg.offsets_deg[i];
+    if (i < reg.turn_deg.size()) j["scans"][i]["turn_deg"] = reg.turn_deg[i];
+    if (i < reg.scans.size()) j["scans"][i]["registration"] = ScanRegistrationJson(reg.scans[i]);
   }
+  nlohmann::json checks = nlohmann::json::array();
+  for (const PriorCheck& c : reg.prior_checks)
+    checks.push_back({{"source", c.source}, {"target", c.target},
+                      {"disagreement_deg", c.disagreement_deg},
+                      {"global_overlap", c.global_overlap}, {"global_rms_m", c.global_rms},
+                      {"confident", c.confident}, {"contradicts", c.contradicts}});
+  nlohmann::json left_out = nlohmann::json::array();
+  for (std::size_t i = 0; i < reg.scans.size(); ++i)
+    if (reg.scans[i].placement == ScanPlacement::kUnregistered)
+      left_out.push_back(i < files.size() ? files[i] : std::to_string(i));
+  j["registration"] = {{"prior_checks", checks},
+                       {"axis_reversed", reg.axis_reversed},
+                       {"unregistered", left_out}};
   nlohmann::json pairs = nlohmann::json::array();
   for (const auto& p : r.registration.pairs)
     pairs.push_back({{"source", p.source}, {"target", p.target}, {"neighbours", p.neighbours},

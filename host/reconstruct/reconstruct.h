@@ -76,9 +76,12 @@ ReconstructResult ReconstructProfiles(const std::vector<LaserProfile>& profiles,
                                       const Pose3& cam_from_table,
                                       const ReconstructOptions& options);
 
-// registration.json: {"scans": [{"file": ..., "world_from_scan": 16 numbers row-major}]}.
+// registration.json: {"scans": [{"file": ..., "world_from_scan": 16 numbers row-major, null for a
+// scan left unregistered}]}.
 nlohmann::json RegistrationJson(const std::vector<std::string>& files,
                                 const RegistrationResult& registration);
+// How one scan was registered (reconstruct.json scans[i].registration).
+nlohmann::json ScanRegistrationJson(const ScanRegistration& scan);
 // The --json report: poses, pair residuals (RMS in metres), mesh figures, timings.
 nlohmann::json ReconstructReportJson(const std::vector<std::string>& files,
                                      const ReconstructResult& result);

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <set>
 
 #include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/pipelines/registration/GlobalOptimization.h>
@@ -16,6 +18,7 @@
 
 #include "common/log.h"
 #include "host/reconstruct/o3d_util.h"
+#include "host/reconstruct/prior_check.h"
 
 namespace er {
 namespace {
@@ -70,7 +73,21 @@ Status RegistrationOptions::Check() const {
   if (min_loop_overlap < 0.0 || min_loop_overlap > 1.0)
     return {Code::kInvalidArgument, "min_loop_overlap must be in [0, 1]"};
   ER_RETURN_IF_ERROR(multiview.Check().Prefixed("multiview"));
+  ER_RETURN_IF_ERROR(global.Check().Prefixed("global"));
+  if (check_neighbours < 0) return {Code::kInvalidArgument, "check_neighbours must be >= 0"};
+  if (!(max_prior_disagreement_deg > 0.0))
+    return {Code::kInvalidArgument, "max_prior_disagreement_deg must be > 0"};
   return Status::Ok();
+}
+
+const char* ScanPlacementName(ScanPlacement p) {
+  switch (p) {
+    case ScanPlacement::kReference: return "reference";
+    case ScanPlacement::kTaggedPrior: return "tagged_prior";
+    case ScanPlacement::kGlobal: return "global";
+    case ScanPlacement::kUnregistered: return "unregistered";
+  }
+  return "?";
 }
 
 double RotationAngleDeg(const Pose3& pose) {
@@ -95,6 +112,43 @@ PairResidual Residual(const Cloud& source, const Cloud& target,
     if (tree.SearchKNN(q, 1, idx, d2) < 1 || d2[0] > max_distance * max_distance) continue;
     const double e = target.normals_[idx[0]].dot(q - target.points_[idx[0]]);
     sq += e * e;
+    ++matched;
+  }
+  r.overlap = source.points_.empty() ? 0.0 : double(matched) / source.points_.size();
+  r.rms = matched ? std::sqrt(sq / matched) : 0.0;
+  return r;
+}
+
+// One scan's points against the union of others (each moved into its target's frame by
+// t_from_i): the nearest match among them within max_distance, point-to-plane.
+struct ScanResidual {
+  double overlap = 0.0;
+  double rms = 0.0;
+};
+
+ScanResidual ResidualAgainstAll(const Cloud& source, const std::vector<CloudPtr>& full,
+                                const std::vector<std::unique_ptr<open3d::geometry::KDTreeFlann>>& tree,
+                                const std::vector<int>& others,
+                                const std::vector<Eigen::Matrix4d>& t_from_i, double max_distance) {
+  ScanResidual r;
+  std::vector<int> idx(1);
+  std::vector<double> d2(1);
+  double sq = 0.0;
+  std::size_t matched = 0;
+  for (const auto& p : source.points_) {
+    double best = max_distance * max_distance;
+    double e_best = 0.0;
+    bool found = false;
+    for (std::size_t k = 0; k < others.size(); ++k) {
+      const int j = others[k];
+      const Eigen::Vector3d q = (t_from_i[k] * p.homogeneous()).head<3>();
+      if (tree[j]->SearchKNN(q, 1, idx, d2) < 1 || d2[0] > best) continue;
+      best = d2[0];
+      e_best = full[j]->normals_[idx[0]].dot(q - full[j]->points_[idx[0]]);
+      found = true;
+    }
+    if (!found) continue;
+    sq += e_best * e_best;
     ++matched;
   }
   r.overlap = source.points_.empty() ? 0.0 : double(matched) / source.points_.size();
@@ -154,17 +208,67 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
   const double eval_dist = std::max(l0.voxel, 0.25 * l0.max_distance);
   const bool known_centre = o.axis_point.allFinite();
 
-  // Scans in table-angle order, starting at scan 0.
+  RegistrationResult out;
+  out.offsets_deg.assign(n, 0.0);
+  out.scans.assign(n, ScanRegistration{});
+  std::vector<bool> tagged(n);
+  for (int i = 0; i < n; ++i) out.scans[i].tagged = tagged[i] = std::isfinite(angles_deg[i]);
+
+  // Global pair results: for the scans without an angle, and as a check of the tagged ones.
+  std::vector<GlobalPair> global;
+  const auto global_pairs = GlobalPairsToRegister(angles_deg, o.check_priors ? o.check_neighbours : 0);
+  if (!global_pairs.empty()) {
+    const auto tg = std::chrono::steady_clock::now();
+    global = RegisterPairsGlobally(scans, global_pairs, o.global);
+    const auto confident = std::count_if(global.begin(), global.end(),
+                                         [](const GlobalPair& g) { return g.confident; });
+    log->info("global registration: {} pairs, {} confident, {:.2f} s", global.size(), confident,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count());
+  }
+  Eigen::Vector3d axis = o.axis.normalized();
+  bool axis_sign_known = !o.try_axis_flip;
+  std::vector<bool> rejected(n, false);
+  if (o.check_priors) {
+    const PriorCheckResult pc = CheckPriors(angles_deg, global, axis, o.max_prior_disagreement_deg);
+    if (pc.axis_decided) {
+      if (pc.axis_reversed && !o.try_axis_flip) {
+        out.axis_reversed = true;
+        log->warn("the tagged angles fit the scans only about the opposite of the given table "
+                  "axis: the table turns the other way; registering about ({:.4f}, {:.4f}, {:.4f})",
+                  pc.axis.x(), pc.axis.y(), pc.axis.z());
+      }
+      axis = pc.axis;
+      axis_sign_known = true;
+    }
+    for (const PriorCheck& c : pc.checks)
+      if (c.contradicts)
+        log->warn("scans {} and {}: their tagged angles ({:.2f}, {:.2f} deg) disagree by {:.1f} "
+                  "deg with a confident global result (overlap {:.2f}, RMS {:.3f} mm)",
+                  c.source, c.target, angles_deg[c.source], angles_deg[c.target],
+                  c.disagreement_deg, c.global_overlap, c.global_rms * 1e3);
+    out.prior_checks = pc.checks;
+    rejected = pc.rejected;
+  }
+  for (int i = 0; i < n; ++i) {
+    out.scans[i].prior_rejected = tagged[i] && rejected[i];
+    if (out.scans[i].prior_rejected)
+      log->warn("scan {}: its tagged angle is not trusted; placing it by global registration", i);
+  }
+  auto trusted = [&](int i) { return tagged[i] && !rejected[i]; };
+
+  // Scans placed from their angles: scan 0 and, when its own angle is trusted, every scan with a
+  // trusted angle, in table-angle order.
   auto rel = [&](int i) {
     double a = std::fmod(angles_deg[i] - angles_deg[0], 360.0);
     return a < 0 ? a + 360.0 : a;
   };
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
+  std::vector<int> order{0};
+  if (trusted(0))
+    for (int i = 1; i < n; ++i)
+      if (trusted(i)) order.push_back(i);
   std::stable_sort(order.begin() + 1, order.end(), [&](int a, int b) { return rel(a) < rel(b); });
+  const int n_tagged_placed = static_cast<int>(order.size());
 
-  RegistrationResult out;
-  out.offsets_deg.assign(n, 0.0);
   std::vector<Eigen::Matrix4d> world(n, Eigen::Matrix4d::Identity());
   // The scans placed so far, in the world frame, at every level: each new scan is registered
   // against all of them, which overlaps it far more than its neighbour alone.
@@ -177,6 +281,7 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
     }
   };
   place(order[0]);
+  out.scans[0].placement = ScanPlacement::kReference;
 
   // Table centre estimates (world frame) from the scans placed so far: world_from_i turns about
   // the axis through c, so (I - R_i) c = t_i across the axis. Scans turned by less than 20 deg
@@ -254,76 +359,139 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
     return raw;
   };
 
-  // The axis sign: the one under which the first neighbour overlaps best.
-  Eigen::Vector3d axis = o.axis.normalized();
-  if (o.try_axis_flip) {
+  // The axis sign, when neither given nor told by the global results: the one under which the
+  // first neighbour overlaps best.
+  if (!axis_sign_known && n_tagged_placed >= 2) {
     const Fit plus = coarse(order[1], order[0], axis, {});
     const Fit minus = coarse(order[1], order[0], -axis, {});
     log->debug("axis sign test: overlap {:.3f} (+) vs {:.3f} (-)", plus.score, minus.score);
     if (minus.score > plus.score) axis = -axis;
   }
   out.axis = axis;
+  // Pose-graph odometry edges (source, target): each scan with the one it was placed after.
+  std::set<std::pair<int, int>> odometry;
   std::vector<int> placed_ids;
-  for (int k = 1; k < n; ++k) {
+  for (int k = 1; k < n_tagged_placed; ++k) {
     const int s = order[k];
     Fit f = coarse(s, order[k - 1], axis, placed_ids);
     for (int l = 1; l <= last; ++l)
       f.world_from_s = Icp(*pyr[s].level[l], placed[l], o.levels[l], f.world_from_s).transformation_;
     world[s] = f.world_from_s;
     out.offsets_deg[s] = f.offset;
+    out.scans[s].placement = ScanPlacement::kTaggedPrior;
+    out.scans[s].placement_overlap = Overlap(*pyr[s].level[0], placed[0], eval_dist, world[s]);
     log->debug("scan {}: coarse overlap {:.3f} at offset {:+.0f}", s, f.score, f.offset);
     place(s);
     placed_ids.push_back(s);
+    odometry.insert({s, order[k - 1]});
   }
 
-  // The pose graph: every pair that overlaps, registered pairwise from the placed poses;
-  // neighbours in angle order are odometry edges, the rest (with the wrap) uncertain loops.
+  // The rest by their global pair results: repeatedly the scan whose confident result against a
+  // placed scan overlaps most, refined against every placed scan.
+  std::vector<bool> is_placed(n, false);
+  for (int i : order) is_placed[i] = true;
+  for (;;) {
+    const GlobalPair* best = nullptr;
+    for (const GlobalPair& g : global)
+      if (g.confident && is_placed[g.source] != is_placed[g.target] &&
+          (!best || g.overlap > best->overlap))
+        best = &g;
+    if (!best) break;
+    const bool source_new = !is_placed[best->source];
+    const int u = source_new ? best->source : best->target;
+    const int p = source_new ? best->target : best->source;
+    const Eigen::Matrix4d p_from_u = source_new ? best->target_from_source.matrix()
+                                                : best->target_from_source.inverse().matrix();
+    const Eigen::Matrix4d init = world[p] * p_from_u;
+    Eigen::Matrix4d w = init;
+    for (int l = 0; l <= last; ++l)
+      w = Icp(*pyr[u].level[l], placed[l], o.levels[l], w).transformation_;
+    // Against all placed scans the pair result can only improve; one that slid far has found a
+    // wrong fit elsewhere, and the pair result stands.
+    if (RotationAngleDeg(Pose3(Eigen::Matrix4d(init.inverse() * w))) > o.max_coarse_turn_deg) {
+      log->warn("scan {}: refining its global pose against the placed scans turned it more than "
+                "{:.0f} deg; keeping the pair result", u, o.max_coarse_turn_deg);
+      w = init;
+    }
+    world[u] = w;
+    ScanRegistration& sr = out.scans[u];
+    sr.placement = ScanPlacement::kGlobal;
+    sr.placed_against = p;
+    sr.global_overlap = best->overlap;
+    sr.placement_overlap = Overlap(*pyr[u].level[0], placed[0], eval_dist, world[u]);
+    log->info("scan {}: placed globally against scan {} (pair overlap {:.2f}, RMS {:.3f} mm)", u,
+              p, best->overlap, best->rms * 1e3);
+    place(u);
+    is_placed[u] = true;
+    order.push_back(u);
+    odometry.insert({u, p});
+  }
+  for (int i = 0; i < n; ++i)
+    if (!is_placed[i])
+      log->warn("scan {}: no confident global result joins it to the placed scans; left out", i);
+  const int m = static_cast<int>(order.size());
+  if (m < 2)
+    throw Error("registration: no scan could be joined to scan 0 (no tagged angle to trust and "
+                "no confident global result)");
+
+  // The pose graph over the placed scans (node k = order[k]): every pair that overlaps,
+  // registered pairwise from the placed poses; odometry edges as above, with the wrap of the
+  // scans placed by angle, the rest uncertain loops.
   reg::PoseGraph graph;
-  for (int i = 0; i < n; ++i) graph.nodes_.emplace_back(world[i]);
+  for (int k = 0; k < m; ++k) graph.nodes_.emplace_back(world[order[k]]);
   struct Edge {
     int s, t;
     bool neighbours;
     Eigen::Matrix4d t_from_s;
   };
   std::vector<Edge> edges;
-  for (int a = 0; a < n; ++a) {
-    for (int b = a + 1; b < n; ++b) {
+  for (int a = 0; a < m; ++a) {
+    for (int b = a + 1; b < m; ++b) {
       const int s = order[b], t = order[a];
-      const bool odometry = b == a + 1;
-      const bool wrap = o.close_loop && n >= 3 && a == 0 && b == n - 1;
+      const bool odo = odometry.count({s, t}) > 0 || odometry.count({t, s}) > 0;
+      const bool wrap = o.close_loop && n_tagged_placed >= 3 && a == 0 && b == n_tagged_placed - 1;
       Eigen::Matrix4d t_from_s = world[t].inverse() * world[s];
       t_from_s = Icp(*pyr[s].level[last], *pyr[t].level[last], fine, t_from_s).transformation_;
       const double ov = Overlap(*pyr[s].level[last], *pyr[t].level[last], fine.max_distance,
                                 t_from_s);
-      if (!(odometry || ov >= o.min_loop_overlap || (wrap && ov > 0.0))) continue;
-      edges.push_back({s, t, odometry || wrap, t_from_s});
+      if (!(odo || ov >= o.min_loop_overlap || (wrap && ov > 0.0))) continue;
+      edges.push_back({s, t, odo || wrap, t_from_s});
       const Eigen::Matrix6d info = reg::GetInformationMatrixFromPointClouds(
           *pyr[s].level[last], *pyr[t].level[last], fine.max_distance, t_from_s);
-      graph.edges_.emplace_back(s, t, t_from_s, info, !odometry);
+      graph.edges_.emplace_back(b, a, t_from_s, info, !odo);
     }
   }
-  if (o.global_optimisation && edges.size() > std::size_t(n - 1)) {
+  if (o.global_optimisation && edges.size() > std::size_t(m - 1)) {
     reg::GlobalOptimization(graph, reg::GlobalOptimizationLevenbergMarquardt(),
                             reg::GlobalOptimizationConvergenceCriteria(),
                             reg::GlobalOptimizationOption(fine.max_distance, 0.25, 1.0, 0));
     const Eigen::Matrix4d w0_inv = graph.nodes_[0].pose_.inverse();
-    for (int i = 0; i < n; ++i) world[i] = w0_inv * graph.nodes_[i].pose_;
+    for (int k = 0; k < m; ++k) world[order[k]] = w0_inv * graph.nodes_[k].pose_;
   }
 
+  // Multi-view ICP over the placed scans (order[0] = scan 0 stays fixed).
+  {
+    std::vector<ScanCloud> sub;
+    std::vector<Pose3> poses;
+    for (int i : order) {
+      sub.push_back(scans[i]);
+      poses.push_back(Pose3(world[i]));
+    }
+    out.multiview = RefineMultiView(sub, poses, o.multiview);
+    for (int k = 0; k < m; ++k) world[order[k]] = poses[k].matrix();
+  }
   for (int i = 0; i < n; ++i) {
     Pose3 p = Pose3::Identity();
     p.linear() = world[i].block<3, 3>(0, 0);
     p.translation() = world[i].block<3, 1>(0, 3);
     out.world_from_scan.push_back(p);
   }
-  out.multiview = RefineMultiView(scans, out.world_from_scan, o.multiview);
-  for (int i = 0; i < n; ++i) world[i] = out.world_from_scan[i].matrix();
-  // Residuals of the graph's pairs under the final poses: point-to-plane, the multi-view
-  // stage's thinned points against full resolution.
+  // Residuals under the final poses, point-to-plane, the multi-view stage's thinned points
+  // against full resolution: the graph's pairs, and each placed scan against all the others.
   {
     std::vector<CloudPtr> full(n);
     std::vector<std::unique_ptr<open3d::geometry::KDTreeFlann>> tree(n);
-    for (int i = 0; i < n; ++i) {
+    for (int i : order) {
       full[i] = o3d::ToPointCloud(scans[i]);
       tree[i] = std::make_unique<open3d::geometry::KDTreeFlann>(*full[i]);
     }
@@ -337,20 +505,42 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
       r.neighbours = ed.neighbours;
       out.pairs.push_back(r);
     }
+    for (int i : order) {
+      const CloudPtr thin = o3d::Downsample(*full[i], o.multiview.voxel);
+      std::vector<Eigen::Matrix4d> t_from_i;
+      std::vector<int> others;
+      for (int j : order)
+        if (j != i) {
+          others.push_back(j);
+          t_from_i.push_back(world[j].inverse() * world[i]);
+        }
+      const ScanResidual sr = ResidualAgainstAll(*thin, full, tree, others, t_from_i, dist);
+      out.scans[i].overlap = sr.overlap;
+      out.scans[i].rms = sr.rms;
+    }
   }
   // The table axis as the poses show it: each scan's rotation vector, signed by its nominal
-  // turn (a0 - a, wrapped), averaged; the turn angles are reported against the nominal ones.
+  // turn (a0 - a, wrapped), averaged; without tagged turns, signed to agree with the axis the
+  // registration used. The turn angles are reported against it.
   {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int i = 1; i < n; ++i) {
+    for (int i : order) {
+      if (i == 0 || !trusted(i) || !trusted(0)) continue;
       const double nominal = std::remainder(angles_deg[0] - angles_deg[i], 360.0);
       const Eigen::AngleAxisd aa(Eigen::Matrix3d(world[i].block<3, 3>(0, 0)));
       if (std::abs(nominal) < 1.0 || aa.angle() < 1e-6) continue;
       sum += (nominal > 0 ? 1.0 : -1.0) * aa.angle() * aa.axis();
     }
+    if (sum.norm() == 0) {
+      for (int i : order) {
+        const Eigen::AngleAxisd aa(Eigen::Matrix3d(world[i].block<3, 3>(0, 0)));
+        if (aa.angle() < 1e-6 || aa.angle() > M_PI - 1e-3) continue;  // 180 deg: no sign
+        sum += (aa.axis().dot(axis) >= 0 ? 1.0 : -1.0) * aa.angle() * aa.axis();
+      }
+    }
     if (sum.norm() > 0) out.axis = sum.normalized();
-    out.turn_deg.assign(n, 0.0);
-    for (int i = 0; i < n; ++i) {
+    out.turn_deg.assign(n, std::numeric_limits<double>::quiet_NaN());
+    for (int i : order) {
       const Eigen::AngleAxisd aa(Eigen::Matrix3d(world[i].block<3, 3>(0, 0)));
       out.turn_deg[i] = aa.angle() / kDeg * (aa.axis().dot(out.axis) >= 0 ? 1.0 : -1.0);
     }

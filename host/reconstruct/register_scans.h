@@ -1,7 +1,9 @@
 #pragma once
-// Registers turntable scans into one frame: a prior from the table angles, pairwise
-// point-to-plane ICP from coarse to fine between neighbouring scans (and the loop closure), then
-// a global pose-graph optimisation. world = the first scan's frame.
+// Registers turntable scans into one frame. Scans with a tagged table angle get a prior from it,
+// refined by pairwise point-to-plane ICP from coarse to fine; scans without one, and those whose
+// angle a confident global result contradicts, are placed by global registration (FPFH and
+// RANSAC, global_registration.h) against the scans already placed. Then a pose-graph
+// optimisation and a multi-view ICP over all placed scans. world = the first scan's frame.
 #include <string>
 #include <vector>
 
@@ -9,6 +11,7 @@
 
 #include "common/geometry.h"
 #include "common/status.h"
+#include "host/reconstruct/global_registration.h"
 #include "host/reconstruct/multiview_icp.h"
 #include "host/reconstruct/scan_cloud.h"
 
@@ -52,8 +55,56 @@ struct RegistrationOptions {
   bool global_optimisation = true;
   // Final simultaneous multi-view ICP after the pose graph (iterations = 0: off).
   MultiViewOptions multiview;
+  // Registration without a prior: every pair with a scan that has no tagged angle, and, when
+  // check_priors, each tagged scan with its check_neighbours next ones by angle.
+  GlobalRegistrationOptions global;
+  // Check the tagged angles against confident global results: a prior that one contradicts is
+  // reported and the scan placed globally; when the results fit the angles only about the
+  // opposite axis, the axis is reversed (and reported).
+  bool check_priors = true;
+  int check_neighbours = 1;
+  // A prior contradicts a confident global result when their rotations differ by more than
+  // this (degrees): far beyond the angle offsets the prior is swept over.
+  double max_prior_disagreement_deg = 20.0;
 
   Status Check() const;
+};
+
+// How a scan came to its pose.
+enum class ScanPlacement {
+  kReference,     // scan 0: the world frame
+  kTaggedPrior,   // from its table angle, refined by ICP against the scans placed before it
+  kGlobal,        // from a global pair result, refined by ICP against the scans placed before it
+  kUnregistered,  // no confident global result joins it to the placed scans: left out
+};
+const char* ScanPlacementName(ScanPlacement placement);
+
+struct ScanRegistration {
+  bool tagged = false;         // it came with a table angle
+  bool prior_rejected = false; // ... which a confident global result contradicted
+  ScanPlacement placement = ScanPlacement::kUnregistered;
+  int placed_against = -1;     // kGlobal: the scan whose pair result placed it
+  // The overlap that carried it: the fraction of its coarse points within the coarse
+  // correspondence distance of the scans placed before it, at its refined pose (kGlobal: also
+  // the pair result's overlap, see GlobalPair).
+  double placement_overlap = 0.0;
+  double global_overlap = 0.0;
+  // Under the final poses (after the pose graph and multi-view ICP): the fraction of its
+  // thinned points within the multi-view distance of another placed scan, and their
+  // point-to-plane RMS (metres).
+  double overlap = 0.0;
+  double rms = 0.0;
+};
+
+// A tagged pair checked against its global result.
+struct PriorCheck {
+  int source = 0;
+  int target = 0;
+  double disagreement_deg = 0.0;  // rotation between the prior and the global result
+  double global_overlap = 0.0;
+  double global_rms = 0.0;
+  bool confident = false;  // the global result was confident (else it checked nothing)
+  bool contradicts = false;
 };
 
 // Residuals of one scan pair under the final poses.
@@ -73,11 +124,17 @@ struct RegistrationResult {
   // Per scan: its measured turn about that axis (degrees, = angle_0 - angle_i when nominal).
   std::vector<double> turn_deg;
   std::vector<double> offsets_deg;                 // per scan: offset chosen against its predecessor
+  std::vector<ScanRegistration> scans;             // per scan, input order
+  std::vector<PriorCheck> prior_checks;
+  // The tagged angles fitted the global results only about the opposite of the given axis.
+  bool axis_reversed = false;
   MultiViewReport multiview;
   double seconds = 0.0;
 };
 
-// scans and angles_deg (table angle of each scan) are parallel. Throws er::Error on bad input.
+// scans and angles_deg (table angle of each scan; NaN = none tagged) are parallel. Scans left
+// unregistered keep the identity pose and stay out of the pairs. Throws er::Error on bad input,
+// and when scan 0 (the world) joins no other scan.
 RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
                                  const std::vector<double>& angles_deg,
                                  const RegistrationOptions& options);

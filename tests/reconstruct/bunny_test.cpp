@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <cmath>
 #include <map>
 
 #include "host/reconstruct/mesh_distance.h"
@@ -38,6 +39,53 @@ std::vector<Eigen::Vector3f> Transformed(const RangeScan& scan, const Pose3& pos
   for (std::size_t i = 0; i < scan.points.size(); ++i)
     if (scan.valid[i]) out.push_back((pose * scan.points[i].cast<double>()).cast<float>());
   return out;
+}
+
+// Every scan's pose against the lab's, both relative to bun000: within 0.3 deg and 1 mm.
+void ExpectLabPoses(const std::vector<RangeScan>& scans, const std::vector<double>& angles,
+                    const std::vector<std::string>& files, const RegistrationResult& reg) {
+  const auto lab = LabPoses();
+  const Pose3 lab0_inv = lab.at("bun000.ply").inverse();
+  const Pose3 our0_inv = reg.world_from_scan[0].inverse();
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    EXPECT_NE(reg.scans[i].placement, ScanPlacement::kUnregistered) << files[i];
+    const Pose3 ours = our0_inv * reg.world_from_scan[i];
+    const Pose3 theirs = lab0_inv * lab.at(files[i]);
+    const double deg = RotationAngleDeg(theirs.inverse() * ours);
+    const double mm = (ours.translation() - theirs.translation()).norm() * 1e3;
+    // Mean displacement of the scan's own points between the two poses (frame-independent).
+    double disp = 0.0;
+    std::size_t cnt = 0;
+    for (std::size_t k = 0; k < scans[i].points.size(); ++k) {
+      if (!scans[i].valid[k]) continue;
+      const Vec3 p = scans[i].points[k].cast<double>();
+      disp += (ours * p - theirs * p).norm();
+      ++cnt;
+    }
+    std::printf("%s: nominal %5.1f deg, %s, lab turn %6.2f deg, our turn %7.2f deg, rotation "
+                "error %.3f deg, translation error %.3f mm, mean point displacement %.3f mm, "
+                "overlap %.2f, RMS %.3f mm\n",
+                files[i].c_str(), angles[i], ScanPlacementName(reg.scans[i].placement),
+                RotationAngleDeg(theirs), reg.turn_deg[i], deg, mm, disp / cnt * 1e3,
+                reg.scans[i].overlap, reg.scans[i].rms * 1e3);
+    EXPECT_LT(deg, 0.3) << files[i];
+    EXPECT_LT(mm, 1.0) << files[i];
+  }
+}
+
+std::vector<RangeScan> ReadBunny() {
+  std::vector<RangeScan> scans(kScans.size());
+  for (std::size_t i = 0; i < kScans.size(); ++i) {
+    const Status s = ReadRangeScanPly(kBunny + "/" + kScans[i].first, scans[i]);
+    EXPECT_TRUE(s.ok()) << s.ToString();
+  }
+  return scans;
+}
+
+std::vector<std::string> BunnyFiles() {
+  std::vector<std::string> files;
+  for (const auto& [f, a] : kScans) files.push_back(f);
+  return files;
 }
 
 // The data README's reading of bun.conf: after it, bun045's points lie on the lab's surface;
@@ -82,31 +130,9 @@ TEST(BunnyTest, ReconstructionMeetsTheLabTargets) {
   // The time target (< 60 s) is a benchmark figure, printed above, not asserted: a test's wall
   // time depends on what else the machine runs.
 
-  // Registration against the lab, both relative to bun000.
+  ExpectLabPoses(scans, angles, files, r.registration);
   const auto lab = LabPoses();
-  const Pose3 lab0_inv = lab.at("bun000.ply").inverse();
   const Pose3 our0_inv = r.registration.world_from_scan[0].inverse();
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    const Pose3 ours = our0_inv * r.registration.world_from_scan[i];
-    const Pose3 theirs = lab0_inv * lab.at(files[i]);
-    const double deg = RotationAngleDeg(theirs.inverse() * ours);
-    const double mm = (ours.translation() - theirs.translation()).norm() * 1e3;
-    // Mean displacement of the scan's own points between the two poses (frame-independent).
-    double disp = 0.0;
-    std::size_t cnt = 0;
-    for (std::size_t k = 0; k < scans[i].points.size(); ++k) {
-      if (!scans[i].valid[k]) continue;
-      const Vec3 p = scans[i].points[k].cast<double>();
-      disp += (ours * p - theirs * p).norm();
-      ++cnt;
-    }
-    std::printf("%s: nominal %5.1f deg, lab turn %6.2f deg, our turn %7.2f deg, rotation error "
-                "%.3f deg, translation error %.3f mm, mean point displacement %.3f mm\n",
-                files[i].c_str(), angles[i], RotationAngleDeg(theirs), r.registration.turn_deg[i],
-                deg, mm, disp / cnt * 1e3);
-    EXPECT_LT(deg, 0.3) << files[i];
-    EXPECT_LT(mm, 1.0) << files[i];
-  }
   const Eigen::Vector3d& ax = r.registration.axis;
   std::printf("estimated table axis (%.4f, %.4f, %.4f); multi-view ICP %d iterations, RMS %.3f mm\n",
               ax.x(), ax.y(), ax.z(), r.registration.multiview.iterations,
@@ -149,6 +175,45 @@ TEST(BunnyTest, ReconstructionMeetsTheLabTargets) {
   EXPECT_EQ(r.mesh.normals.size(), r.mesh.vertices.size());
   EXPECT_TRUE(r.mesh.reflectance.empty()) << "the bunny scans carry no reflectance";
   EXPECT_TRUE(r.mesh.Validate("bunny mesh").ok());
+}
+
+// No angles at all: every scan placed by global registration, refined as the tagged ones are,
+// and held to the same targets as with the tagged angles.
+TEST(BunnyTest, ScansWithoutAnglesRegisterGlobally) {
+  if (!HaveBunny()) GTEST_SKIP() << "no bunny data in " << kBunny;
+  const std::vector<RangeScan> scans = ReadBunny();
+  const std::vector<double> angles(scans.size(), std::nan(""));
+  ReconstructOptions opt;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ReconstructResult r = Reconstruct(scans, angles, opt);
+  std::printf("no angles: registration %.2f s, reconstruct total %.2f s (wall %.2f s)\n",
+              r.registration.seconds, r.seconds,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  ExpectLabPoses(scans, angles, BunnyFiles(), r.registration);
+  for (std::size_t i = 1; i < scans.size(); ++i)
+    EXPECT_EQ(r.registration.scans[i].placement, ScanPlacement::kGlobal);
+  EXPECT_NEAR(static_cast<double>(r.mesh.faces.size()), opt.surface.triangles,
+              0.02 * opt.surface.triangles);
+}
+
+// The table axis given the wrong way round, as `etex import stanford-range --axis 0,1,0` gives
+// it (no sign test): the global results fit the tagged angles only about the opposite axis, so
+// the registration turns about that one, says so, and meets the lab targets.
+TEST(BunnyTest, AxisGivenTheWrongWayRoundIsReversed) {
+  if (!HaveBunny()) GTEST_SKIP() << "no bunny data in " << kBunny;
+  const std::vector<RangeScan> scans = ReadBunny();
+  std::vector<double> angles;
+  for (const auto& [f, a] : kScans) angles.push_back(a);
+  ReconstructOptions opt;
+  opt.registration.axis = Eigen::Vector3d::UnitY();
+  opt.registration.try_axis_flip = false;
+  const ReconstructResult r = Reconstruct(scans, angles, opt);
+  EXPECT_TRUE(r.registration.axis_reversed);
+  int contradicted = 0;
+  for (const PriorCheck& c : r.registration.prior_checks) contradicted += c.contradicts;
+  EXPECT_EQ(contradicted, 0) << "under the reversed axis every confident check agrees";
+  EXPECT_GT(r.registration.axis.dot(-Eigen::Vector3d::UnitY()), 0.99);
+  ExpectLabPoses(scans, angles, BunnyFiles(), r.registration);
 }
 
 }  // namespace

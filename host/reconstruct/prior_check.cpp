@@ -1,0 +1,92 @@
+#include "host/reconstruct/prior_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <set>
+
+#include <Eigen/Geometry>
+
+namespace er {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+bool Tagged(double a) { return std::isfinite(a); }
+
+// Rotation (degrees) between the prior t_from_s (axis turned by a_t - a_s) and the global one.
+double Disagreement(const Eigen::Vector3d& axis, double a_s, double a_t, const Pose3& global) {
+  const Eigen::Matrix3d prior = Eigen::AngleAxisd((a_t - a_s) * kDeg, axis).toRotationMatrix();
+  return Eigen::AngleAxisd(prior.transpose() * global.linear()).angle() / kDeg;
+}
+
+}  // namespace
+
+std::vector<std::pair<int, int>> GlobalPairsToRegister(const std::vector<double>& angles_deg,
+                                                       int check_neighbours) {
+  const int n = static_cast<int>(angles_deg.size());
+  std::set<std::pair<int, int>> pairs;
+  auto add = [&](int a, int b) {
+    if (a != b) pairs.insert({std::max(a, b), std::min(a, b)});
+  };
+  std::vector<int> tagged;
+  for (int i = 0; i < n; ++i) {
+    if (Tagged(angles_deg[i])) {
+      tagged.push_back(i);
+    } else {
+      for (int j = 0; j < n; ++j) add(i, j);
+    }
+  }
+  auto wrapped = [&](int i) {
+    const double a = std::fmod(angles_deg[i], 360.0);
+    return a < 0 ? a + 360.0 : a;
+  };
+  std::stable_sort(tagged.begin(), tagged.end(),
+                   [&](int a, int b) { return wrapped(a) < wrapped(b); });
+  const int m = static_cast<int>(tagged.size());
+  for (int k = 0; k < m; ++k)
+    for (int d = 1; d <= check_neighbours && d < m; ++d) add(tagged[k], tagged[(k + d) % m]);
+  return {pairs.begin(), pairs.end()};
+}
+
+PriorCheckResult CheckPriors(const std::vector<double>& angles_deg,
+                             const std::vector<GlobalPair>& global, const Eigen::Vector3d& axis,
+                             double max_disagreement_deg) {
+  const int n = static_cast<int>(angles_deg.size());
+  const Eigen::Vector3d given = axis.normalized();
+  PriorCheckResult out;
+  int agree_given = 0, agree_reversed = 0;
+  for (const GlobalPair& g : global) {
+    const double as = angles_deg[g.source], at = angles_deg[g.target];
+    if (!g.confident || !Tagged(as) || !Tagged(at)) continue;
+    agree_given += Disagreement(given, as, at, g.target_from_source) <= max_disagreement_deg;
+    agree_reversed += Disagreement(-given, as, at, g.target_from_source) <= max_disagreement_deg;
+  }
+  out.axis_decided = agree_given != agree_reversed;
+  out.axis_reversed = agree_reversed > agree_given;
+  out.axis = out.axis_reversed ? Eigen::Vector3d(-given) : given;
+
+  std::vector<int> agree(n, 0), contra(n, 0);
+  for (const GlobalPair& g : global) {
+    const double as = angles_deg[g.source], at = angles_deg[g.target];
+    if (!Tagged(as) || !Tagged(at)) continue;
+    PriorCheck c;
+    c.source = g.source;
+    c.target = g.target;
+    c.disagreement_deg = Disagreement(out.axis, as, at, g.target_from_source);
+    c.global_overlap = g.overlap;
+    c.global_rms = g.rms;
+    c.confident = g.confident;
+    c.contradicts = g.confident && c.disagreement_deg > max_disagreement_deg;
+    if (c.confident) {
+      (c.contradicts ? contra : agree)[g.source]++;
+      (c.contradicts ? contra : agree)[g.target]++;
+    }
+    out.checks.push_back(c);
+  }
+  out.rejected.assign(n, false);
+  for (int i = 0; i < n; ++i) out.rejected[i] = contra[i] > agree[i];
+  return out;
+}
+
+}  // namespace er
