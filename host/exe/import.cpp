@@ -1,5 +1,4 @@
-// etex import stanford-range FILES... --angles DEG,... [--axis X,Y,Z] --out DATASET
-// etex import ply|obj FILES... [--angles DEG,...] [--axis X,Y,Z] --out DATASET
+// etex import stanford-range|ply|obj FILES... [--angles DEG|?,...] [--axis X,Y,Z] --out DATASET
 // etex import middlebury DIR --out DATASET
 #include <cstdio>
 
@@ -18,12 +17,13 @@ int RunImport(int argc, char** argv) {
                "Middlebury multi-view images as a colour pass.",
                "etex import"};
   app.require_subcommand(1);
-  auto scans_options = [&](CLI::App* sub, bool angles_required) {
+  auto scans_options = [&](CLI::App* sub) {
     sub->add_option("files", files, "the files, in table order (the first is the world frame)")
         ->required();
-    auto* a = sub->add_option("--angles", angles,
-                              "table angle of each file, degrees, comma-separated (\"0,45,90\")");
-    if (angles_required) a->required();
+    sub->add_option("--angles", angles,
+                    "table angle of each file, degrees, comma-separated, \"?\" for an unknown one "
+                    "(\"0,45,?\"); unset: all unknown. Reconstruct registers the files without "
+                    "an angle globally, and checks the given ones");
     sub->add_option("--axis", axis,
                     "the table's rotation axis (direction of table +z) in the files' frame, "
                     "\"X,Y,Z\"; unset: reconstruct estimates it");
@@ -31,14 +31,14 @@ int RunImport(int argc, char** argv) {
   };
   CLI::App* stanford = app.add_subcommand(
       "stanford-range", "Stanford range PLY files (range_grid), e.g. ../shared/data/bunny");
-  scans_options(stanford, true);
+  scans_options(stanford);
   stanford->add_option("--view", view,
                        "direction from the object toward the parallel-ray scanner, \"X,Y,Z\"")
       ->capture_default_str();
   CLI::App* ply = app.add_subcommand("ply", "PLY point clouds or meshes");
-  scans_options(ply, false);
+  scans_options(ply);
   CLI::App* obj = app.add_subcommand("obj", "Wavefront OBJ point clouds or meshes");
-  scans_options(obj, false);
+  scans_options(obj);
   CLI::App* mb = app.add_subcommand("middlebury", "a Middlebury multi-view folder (*_par.txt)");
   mb->add_option("dir", dir, "the folder with the images and *_par.txt")->required();
   mb->add_option("--out", out, "the dataset folder to create")->required();
@@ -51,7 +51,7 @@ int RunImport(int argc, char** argv) {
   ScanImportOptions o;
   o.files = files;
   o.out = out;
-  if (!angles.empty()) o.angles_deg = ParseNumberList(angles, "--angles");
+  if (!angles.empty()) o.angles_deg = ParseAngleList(angles, "--angles");
   if (!axis.empty()) {
     const std::vector<double> a = ParseNumberList(axis, "--axis");
     if (a.size() != 3) throw Error("--axis needs 3 numbers, got " + std::to_string(a.size()));

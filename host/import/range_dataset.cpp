@@ -43,8 +43,8 @@ void WriteRangeDataset(const std::string& out, const std::string& session_id,
     t.laser = s.laser;
     t.laser_on = true;
     t.step_index = static_cast<int>(i);
-    t.commanded_angle_deg = s.angle_deg;
-    t.measured_angle_deg = s.angle_deg;
+    t.commanded_angle_deg = s.angle_deg.value_or(0.0);
+    t.measured_angle_deg = s.angle_deg.value_or(0.0);
     t.device = "import:" + import.value("format", std::string("?"));
     t.pixel_format = s.pixel_format;
     t.width = s.width;
@@ -52,11 +52,15 @@ void WriteRangeDataset(const std::string& out, const std::string& session_id,
     t.payload_crc32c = Crc32c(0, s.bytes.data(), s.bytes.size());
     ThrowIfError(WriteFileAtomic(out + "/" + FrameFileName(t), s.bytes));
     tags += t.ToJson().dump() + "\n";
-    files.push_back({{"seq", t.seq}, {"source", fs::absolute(s.source).lexically_normal().string()}});
+    files.push_back({{"seq", t.seq},
+                     {"source", fs::absolute(s.source).lexically_normal().string()},
+                     {"angle_known", s.angle_deg.has_value()}});
   }
   import["files"] = files;
   const std::uint64_t n = scans.size();
-  const double step = n > 1 ? scans[1].angle_deg - scans[0].angle_deg : 0.0;
+  const double step = n > 1 && scans[0].angle_deg && scans[1].angle_deg
+                          ? *scans[1].angle_deg - *scans[0].angle_deg
+                          : 0.0;
   const nlohmann::json counts = {{"range", n}, {"colour", 0}, {"calibration", 0}};
   nlohmann::json capture = {
       {"session_id", session_id},
@@ -65,7 +69,7 @@ void WriteRangeDataset(const std::string& out, const std::string& session_id,
       {"started_unix_ms", 0},
       {"passes",
        {{{"pass", "range"}, {"count", n}, {"lights", nlohmann::json::array()},
-         {"start_deg", scans[0].angle_deg}, {"step_deg", step}}}},
+         {"start_deg", scans[0].angle_deg.value_or(0.0)}, {"step_deg", step}}}},
       {"status", "complete"},
       {"start_seq", 0},
       {"attachments", nlohmann::json::array()},

@@ -6,16 +6,17 @@
 //
 // capture.json "import" keys (what reconstruct needs that a rig keeps in calibration.json):
 //   format          "stanford-range" | "ply" | "obj"
-//   files           [{seq, source}]: where each frame came from
+//   files           [{seq, source, angle_known}]: where each frame came from, and whether its
+//                   tag's table angle is one (false: none was given, the tag holds 0 and
+//                   reconstruct registers the frame globally)
 //   axis_scan       [x, y, z] or absent: the table's rotation axis (direction of table +z) in
 //                   the scans' frame; absent = unknown, reconstruct estimates it
 //   scanner         "parallel" (rays along -view_direction, Stanford's Cyberware) |
 //                   "perspective" (a camera-like scanner at the scan frame's origin) |
 //                   "none" (point clouds and meshes: no viewpoint known)
 //   view_direction  [x, y, z], with "parallel": from the object toward the scanner
-//   angles_given    false when no --angles were given: the scans are already in one frame
-//                   (identity poses) and reconstruct only refines them
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,7 @@ struct ImportedScan {
   std::string pixel_format;         // kRangeGridFormat | kRangeMeshFormat
   int width = 0;                    // grid columns, or vertex count
   int height = 0;                   // grid rows, or 1
-  double angle_deg = 0.0;           // table angle
+  std::optional<double> angle_deg;  // table angle; none = unknown
   std::string laser;                // the tag's laser: the laser line that drew a line-laser profile
 };
 

@@ -18,9 +18,10 @@ Status ScanImportOptions::Check() const {
     return {Code::kInvalidArgument, std::to_string(angles_deg.size()) + " angle" +
                                         (angles_deg.size() == 1 ? "" : "s") + " for " +
                                         std::to_string(files.size()) + " file" +
-                                        (files.size() == 1 ? "" : "s") + " (--angles needs one per file)"};
-  for (double a : angles_deg)
-    if (!std::isfinite(a)) return {Code::kInvalidArgument, "angles must be finite"};
+                                        (files.size() == 1 ? "" : "s") +
+                                        " (--angles needs one per file, \"?\" for an unknown one)"};
+  for (const auto& a : angles_deg)
+    if (a && !std::isfinite(*a)) return {Code::kInvalidArgument, "angles must be finite"};
   if (axis && (!axis->allFinite() || axis->norm() < 1e-9))
     return {Code::kInvalidArgument, "axis must be a non-zero direction"};
   if (!view_direction.allFinite() || view_direction.norm() < 1e-9)
@@ -51,6 +52,23 @@ std::vector<double> ParseNumberList(const std::string& text, const std::string& 
   return out;
 }
 
+std::vector<std::optional<double>> ParseAngleList(const std::string& text,
+                                                  const std::string& what) {
+  std::vector<std::optional<double>> out;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t end = text.find(',', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string item = text.substr(pos, end - pos);
+    if (item == "?")
+      out.push_back(std::nullopt);
+    else
+      out.push_back(ParseNumberList(item, what).front());
+    pos = end + 1;
+  }
+  return out;
+}
+
 namespace {
 
 void CheckFiles(const ScanImportOptions& o) {
@@ -62,11 +80,13 @@ void CheckFiles(const ScanImportOptions& o) {
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+std::optional<double> AngleOf(const ScanImportOptions& o, std::size_t i) {
+  return o.angles_deg.empty() ? std::nullopt : o.angles_deg[i];
+}
+
 }  // namespace
 
 void ImportStanfordRange(const ScanImportOptions& o) {
-  if (o.angles_deg.empty())
-    throw Error("stanford-range needs --angles (one table angle per file)");
   CheckFiles(o);
   std::vector<ImportedScan> scans;
   for (std::size_t i = 0; i < o.files.size(); ++i) {
@@ -79,13 +99,12 @@ void ImportStanfordRange(const ScanImportOptions& o) {
     s.pixel_format = kRangeGridFormat;
     s.width = scan.cols;
     s.height = scan.rows;
-    s.angle_deg = o.angles_deg[i];
+    s.angle_deg = AngleOf(o, i);
     scans.push_back(std::move(s));
   }
   nlohmann::json import = {{"format", "stanford-range"},
                            {"scanner", "parallel"},
-                           {"view_direction", Vec(o.view_direction.normalized())},
-                           {"angles_given", true}};
+                           {"view_direction", Vec(o.view_direction.normalized())}};
   if (o.axis) import["axis_scan"] = Vec(o.axis->normalized());
   WriteRangeDataset(o.out, ImportSessionId("stanford", o.out), scans, import);
 }
@@ -109,12 +128,10 @@ void ImportPointClouds(const ScanImportOptions& o, const std::string& format) {
     s.pixel_format = kRangeMeshFormat;
     s.width = static_cast<int>(m.vertices.size());
     s.height = 1;
-    s.angle_deg = o.angles_deg.empty() ? 0.0 : o.angles_deg[i];
+    s.angle_deg = AngleOf(o, i);
     scans.push_back(std::move(s));
   }
-  nlohmann::json import = {{"format", format},
-                           {"scanner", "none"},
-                           {"angles_given", !o.angles_deg.empty()}};
+  nlohmann::json import = {{"format", format}, {"scanner", "none"}};
   if (o.axis) import["axis_scan"] = Vec(o.axis->normalized());
   WriteRangeDataset(o.out, ImportSessionId(format, o.out), scans, import);
 }

@@ -16,9 +16,9 @@ struct ScanImportOptions {
   // The files, in table order (the first one's frame is the reconstruction's world).
   std::vector<std::string> files;
   // Table angle of each file (degrees, the rig's sense: the object turns counter-clockwise
-  // about the axis). Required for stanford-range; for ply/obj empty = identity poses (the
-  // files are already in one frame).
-  std::vector<double> angles_deg;
+  // about the axis); empty, or an entry without a value, = unknown: reconstruct registers
+  // those files globally, with no prior.
+  std::vector<std::optional<double>> angles_deg;
   // The table's rotation axis in the files' frame (direction of table +z); unset = unknown.
   std::optional<Eigen::Vector3d> axis;
   // stanford-range: direction from the object toward the (parallel-ray) scanner. Stanford's
@@ -39,5 +39,7 @@ void ImportPointClouds(const ScanImportOptions& options, const std::string& form
 
 // "1,2.5,-3" -> numbers; throws er::Error naming `what` on a bad list.
 std::vector<double> ParseNumberList(const std::string& text, const std::string& what);
+// The same with "?" for an unknown entry: "0,45,?,180".
+std::vector<std::optional<double>> ParseAngleList(const std::string& text, const std::string& what);
 
 }  // namespace er

@@ -1,6 +1,8 @@
 #include "host/reconstruct/dataset_scans.h"
 
 #include <chrono>
+#include <cmath>
+#include <set>
 
 #include "common/log.h"
 #include "common/mesh.h"
@@ -67,14 +69,10 @@ DatasetScans LoadDatasetScans(const Dataset& d, ReconstructOptions& o) {
     reg.try_axis_flip = true;
     out.axis_source = "estimated";
   }
-  if (!import.value("angles_given", true)) {
-    // Scans already in one frame: the identity is the prior, ICP only refines it.
-    reg.axis_point = Eigen::Vector3d::Zero();
-    reg.angle_offsets_deg = {0.0};
-    reg.try_axis_flip = false;
-    reg.close_loop = false;
-    out.axis_source = "none";
-  }
+  // Frames imported without a table angle (capture.json import.files[].angle_known false).
+  std::set<std::uint64_t> unknown_angle;
+  for (const auto& f : import.value("files", nlohmann::json::array()))
+    if (f.is_object() && !f.value("angle_known", true)) unknown_angle.insert(f.value("seq", 0ull));
 
   for (const FrameTag* t : frames) {
     const std::string rel = FrameFileName(*t);
@@ -94,13 +92,20 @@ DatasetScans LoadDatasetScans(const Dataset& d, ReconstructOptions& o) {
       const std::string what = e.what();
       throw Error(what.rfind(path, 0) == 0 ? what : path + ": " + what, e.code());
     }
-    log->info("{} (angle {:.2f}): {} points, {} kept", rel, t->measured_angle_deg, c.grid_points,
-              c.points.size());
+    if (unknown_angle.count(t->seq))
+      log->info("{} (no angle): {} points, {} kept", rel, c.grid_points, c.points.size());
+    else
+      log->info("{} (angle {:.2f}): {} points, {} kept", rel, t->measured_angle_deg,
+                c.grid_points, c.points.size());
     out.files.push_back(rel);
-    out.angles_deg.push_back(t->measured_angle_deg);
+    out.angles_deg.push_back(unknown_angle.count(t->seq) ? std::nan("")
+                                                         : t->measured_angle_deg);
     out.clouds.push_back(std::move(c));
   }
   if (calibrated) {
+    if (!std::isfinite(out.angles_deg[0]))
+      throw Error(d.dir + ": the first range frame has no table angle; the calibration places "
+                          "the world by it", Code::kInvalidArgument);
     out.world_from_first = (scanner_from_table * TableFromWorld(out.angles_deg[0])).inverse();
     // The table top (world z = 0) in the first scan's frame, where the surface is built.
     const Pose3& w = *out.world_from_first;

@@ -24,12 +24,13 @@ namespace er {
 
 struct DatasetScans {
   std::vector<std::string> files;     // relative to the dataset, e.g. "range/000001.ply"
-  std::vector<double> angles_deg;     // measured table angle of each scan (tags)
+  // Measured table angle of each scan (tags); NaN for a scan imported without one.
+  std::vector<double> angles_deg;
   std::vector<ScanCloud> clouds;
   double seconds = 0.0;               // reading and the per-scan step
   // The rig world from the first scan's frame, when the calibration gives scanner_from_table.
   std::optional<Pose3> world_from_first;
-  std::string axis_source;            // "calibration" | "import" | "estimated" | "none"
+  std::string axis_source;            // "calibration" | "import" | "estimated"
 };
 
 // Reads the range frames and fits `options` to the dataset: the scanner model

@@ -3,7 +3,9 @@
 // file and where in it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <sstream>
 
@@ -68,7 +70,8 @@ class ImportTest : public ::testing::Test {
     }
   }
   std::string dir() const { return tmp.path(); }
-  ScanImportOptions Options(std::vector<std::string> files, std::vector<double> angles = {}) {
+  ScanImportOptions Options(std::vector<std::string> files,
+                            std::vector<std::optional<double>> angles = {}) {
     ScanImportOptions o;
     o.files = std::move(files);
     o.angles_deg = std::move(angles);
@@ -149,7 +152,8 @@ TEST_F(ImportTest, PlyPointCloudAndObjMeshImport) {
   ReconstructOptions ro;
   ro.scan.outlier_neighbours = 0;
   const DatasetScans in = LoadDatasetScans(d, ro);
-  EXPECT_EQ(in.axis_source, "none");  // no angles: identity poses
+  EXPECT_EQ(in.axis_source, "estimated");
+  EXPECT_TRUE(std::isnan(in.angles_deg[0]));  // no angle given: registered globally
   ASSERT_EQ(in.clouds[0].points.size(), std::size_t(n));
   int outward = 0;
   for (std::size_t i = 0; i < in.clouds[0].points.size(); ++i)
@@ -235,11 +239,39 @@ TEST_F(ImportTest, NonNumericObjLineNamesTheLine) {
   EXPECT_FALSE(Wrote());
 }
 
+// Files without an angle (none given, or "?") are marked unknown in the import record; the tag
+// holds 0 and reconstruct reads NaN, the others keep theirs.
+TEST_F(ImportTest, FilesWithoutAnAngleAreMarkedUnknown) {
+  const std::vector<std::optional<double>> parsed = ParseAngleList("0,?,45", "--angles");
+  ASSERT_EQ(parsed.size(), 3u);
+  EXPECT_EQ(parsed[0], 0.0);
+  EXPECT_FALSE(parsed[1].has_value());
+  EXPECT_EQ(parsed[2], 45.0);
+  EXPECT_NE(ErrorOf([] { ParseAngleList("0,??", "--angles"); }).find("\"??\""),
+            std::string::npos);
+
+  ImportStanfordRange(Options(stanford, {std::nullopt, 40.0}));
+  Dataset d;
+  ASSERT_TRUE(OpenDataset(dir() + "/out", d).ok());
+  EXPECT_TRUE(d.problems.empty());
+  EXPECT_FALSE(d.capture["import"]["files"][0]["angle_known"].get<bool>());
+  EXPECT_TRUE(d.capture["import"]["files"][1]["angle_known"].get<bool>());
+  ReconstructOptions ro;
+  const DatasetScans in = LoadDatasetScans(d, ro);
+  ASSERT_EQ(in.angles_deg.size(), 2u);
+  EXPECT_TRUE(std::isnan(in.angles_deg[0]));
+  EXPECT_DOUBLE_EQ(in.angles_deg[1], 40.0);
+
+  fs::remove_all(dir() + "/out");
+  ImportStanfordRange(Options(stanford));  // no --angles at all
+  ASSERT_TRUE(OpenDataset(dir() + "/out", d).ok());
+  const DatasetScans none = LoadDatasetScans(d, ro);
+  EXPECT_TRUE(std::isnan(none.angles_deg[0]) && std::isnan(none.angles_deg[1]));
+}
+
 TEST_F(ImportTest, AngleCountMismatchAndMissingFile) {
   const std::string e = ErrorOf([&] { ImportStanfordRange(Options(stanford, {0, 40, 80})); });
   EXPECT_NE(e.find("3 angles for 2 files"), std::string::npos) << e;
-  const std::string e2 = ErrorOf([&] { ImportStanfordRange(Options(stanford)); });
-  EXPECT_NE(e2.find("--angles"), std::string::npos) << e2;
   const std::string e3 = ErrorOf([&] {
     ImportStanfordRange(Options({stanford[0], dir() + "/nope.ply"}, {0, 40}));
   });
