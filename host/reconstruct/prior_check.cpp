@@ -66,7 +66,6 @@ PriorCheckResult CheckPriors(const std::vector<double>& angles_deg,
   out.axis_reversed = agree_reversed > agree_given;
   out.axis = out.axis_reversed ? Eigen::Vector3d(-given) : given;
 
-  std::vector<int> agree(n, 0), contra(n, 0);
   for (const GlobalPair& g : global) {
     const double as = angles_deg[g.source], at = angles_deg[g.target];
     if (!Tagged(as) || !Tagged(at)) continue;
@@ -78,14 +77,28 @@ PriorCheckResult CheckPriors(const std::vector<double>& angles_deg,
     c.global_rms = g.rms;
     c.confident = g.confident;
     c.contradicts = g.confident && c.disagreement_deg > max_disagreement_deg;
-    if (c.confident) {
-      (c.contradicts ? contra : agree)[g.source]++;
-      (c.contradicts ? contra : agree)[g.target]++;
-    }
     out.checks.push_back(c);
   }
+  // One wrong angle contradicts both its neighbours, each of which the others agree with: drop
+  // the scan with the most contradictions beyond its agreements (the later one on a tie; scan 0
+  // is the world either way), until no contradiction is left among the rest.
   out.rejected.assign(n, false);
-  for (int i = 0; i < n; ++i) out.rejected[i] = contra[i] > agree[i];
+  for (;;) {
+    std::vector<int> net(n, 0), contra(n, 0);
+    for (const PriorCheck& c : out.checks) {
+      if (!c.confident || out.rejected[c.source] || out.rejected[c.target]) continue;
+      const int d = c.contradicts ? 1 : -1;
+      net[c.source] += d;
+      net[c.target] += d;
+      contra[c.source] += c.contradicts;
+      contra[c.target] += c.contradicts;
+    }
+    int worst = -1;
+    for (int i = 0; i < n; ++i)
+      if (contra[i] > 0 && (worst < 0 || net[i] >= net[worst])) worst = i;
+    if (worst < 0) break;
+    out.rejected[worst] = true;
+  }
   return out;
 }
 

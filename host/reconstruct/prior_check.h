@@ -22,7 +22,8 @@ struct PriorCheckResult {
   bool axis_decided = false;   // the confident results told the axis sign
   bool axis_reversed = false;  // ... and it is the opposite of the one given
   std::vector<PriorCheck> checks;
-  // Per scan: its tagged angle is contradicted by more confident results than agree with it.
+  // Per scan: its tagged angle is not trusted. Scans are dropped one at a time, the one with the
+  // most contradictions beyond agreements first, until no contradiction is left among the rest.
   std::vector<bool> rejected;
 };
 

@@ -2,6 +2,7 @@
 // real bunny scans against the lab's alignment.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -79,6 +80,31 @@ TEST(RegistrationTest, BunnyPairFromNominalAngles) {
   std::printf("bun045: lab angle %.2f deg against the nominal 45\n", RotationAngleDeg(truth));
   const RegistrationResult r = RegisterScans(clouds, {0.0, 45.0}, RegistrationOptions{});
   ExpectNear(r.world_from_scan[1], truth, 0.3, 1.0, "bun045 onto bun000");
+}
+
+// A scan of another object, without an angle, joins no scan confidently: it is named
+// unregistered and left out, and the bunny scans still register.
+TEST(RegistrationTest, AScanOfSomethingElseIsLeftOut) {
+  const std::string dir = std::string(ER_SHARED_DATA_DIR) + "/bunny";
+  if (!std::filesystem::exists(dir + "/bun.conf")) GTEST_SKIP() << "no bunny data in " << dir;
+  std::vector<ScanCloud> clouds;
+  for (const char* f : {"bun000.ply", "bun045.ply"}) {
+    RangeScan s;
+    ASSERT_TRUE(ReadRangeScanPly(dir + "/" + f, s).ok());
+    clouds.push_back(MakeScanCloud(s, ScanCloudOptions{}));
+  }
+  clouds.push_back(MakeScanCloud(test::ScanAt(0.0, Eigen::Vector3d::Zero(), 5e-5), {}));
+  const RegistrationResult r =
+      RegisterScans(clouds, {0.0, std::nan(""), std::nan("")}, RegistrationOptions{});
+  EXPECT_EQ(r.scans[1].placement, ScanPlacement::kGlobal);
+  EXPECT_EQ(r.scans[2].placement, ScanPlacement::kUnregistered);
+  for (const PairResidual& p : r.pairs) EXPECT_NE(p.source, 2) << "in the pairs";
+  std::vector<StanfordConfScan> conf;
+  ASSERT_TRUE(ReadStanfordConf(dir + "/bun.conf", conf).ok());
+  std::map<std::string, Pose3> lab;
+  for (const auto& c : conf) lab[c.file] = c.world_from_scan;
+  ExpectNear(r.world_from_scan[1], lab.at("bun000.ply").inverse() * lab.at("bun045.ply"), 0.3,
+             1.0, "bun045 onto bun000, no angle");
 }
 
 TEST(RegistrationTest, StanfordConfErrorsNameTheLine) {

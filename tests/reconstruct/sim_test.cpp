@@ -3,6 +3,7 @@
 // scored against the true surface in the rig's world frame.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "common/dataset.h"
@@ -50,6 +51,57 @@ TEST(SimReconstructTest, TwoScansRegisterFromATenDegreeWrongPrior) {
   ExpectPoseNear(r.world_from_scan[1], truth, 0.15, 0.5, "sim scan at 40 deg from a 50 deg prior");
   // The coarse sweep lands on the grid offset nearest the 10 degree error (prior - true).
   EXPECT_NEAR(r.offsets_deg[1], prior_angle - true_angle, 4.01);
+}
+
+// Scans with no angle at all (the calibration's axis unused): placed by global registration and
+// refined, against the simulator's true poses; a tagged angle 40 degrees off is caught by the
+// check, reported and not trusted.
+TEST(SimReconstructTest, ScansWithoutAnglesAndAWrongTagRegisterGlobally) {
+  const test::SimRig& rig = test::GetSimRig();
+  REQUIRE_SCENE(rig);
+  const std::vector<double> truth_deg{0.0, 45.0, 90.0, 135.0};
+  ScanCloudOptions so;
+  so.perspective = true;
+  std::vector<ScanCloud> clouds;
+  for (double a : truth_deg)
+    clouds.push_back(MakeScanCloud(test::SimScanAt(rig, a, 31 + unsigned(a)), so));
+  auto check = [&](const RegistrationResult& r, const std::string& what) {
+    for (std::size_t i = 1; i < truth_deg.size(); ++i) {
+      const Pose3 truth = test::SimScannerFromWorld(rig, 0.0) *
+                          test::SimScannerFromWorld(rig, truth_deg[i]).inverse();
+      ExpectPoseNear(r.world_from_scan[i], truth, 0.2, 0.5,
+                     what + ", scan at " + std::to_string(int(truth_deg[i])) + " deg");
+      EXPECT_EQ(r.scans[i].placement, ScanPlacement::kGlobal) << what << " scan " << i;
+    }
+  };
+  const double nan = std::nan("");
+  check(RegisterScans(clouds, {nan, nan, nan, nan}, RegistrationOptions{}), "no angles");
+
+  // The tags as a rig gives them, scan 2's 40 degrees off (a table that slipped).
+  RegistrationOptions o;
+  const Pose3& sft = rig.config.calibration.scanner_from_table;
+  o.axis = sft.linear().col(2);
+  o.axis_point = sft.translation();
+  o.try_axis_flip = false;
+  const RegistrationResult r = RegisterScans(clouds, {0.0, 45.0, 130.0, 135.0}, o);
+  EXPECT_FALSE(r.axis_reversed);
+  EXPECT_TRUE(r.scans[2].prior_rejected);
+  EXPECT_EQ(r.scans[2].placement, ScanPlacement::kGlobal);
+  for (int i : {1, 3}) {
+    EXPECT_FALSE(r.scans[i].prior_rejected) << i;
+    EXPECT_EQ(r.scans[i].placement, ScanPlacement::kTaggedPrior) << i;
+  }
+  int contradicted = 0;
+  for (const PriorCheck& c : r.prior_checks) {
+    std::printf("check %d-%d: %.1f deg, overlap %.2f, RMS %.3f mm, %s\n", c.source, c.target,
+                c.disagreement_deg, c.global_overlap, c.global_rms * 1e3,
+                !c.confident ? "not confident" : c.contradicts ? "contradicts" : "agrees");
+    contradicted += c.contradicts;
+  }
+  EXPECT_EQ(contradicted, 2);  // 45-130 and 130-135
+  const Pose3 truth2 = test::SimScannerFromWorld(rig, 0.0) *
+                       test::SimScannerFromWorld(rig, 90.0).inverse();
+  ExpectPoseNear(r.world_from_scan[2], truth2, 0.2, 0.5, "scan at 90 deg tagged 130");
 }
 
 // Six scans 60 degrees apart overlap little: a coarse ICP that slid off its prior onto sides
