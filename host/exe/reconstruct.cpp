@@ -15,8 +15,10 @@ int RunReconstruct(int argc, char** argv) {
   bool json = false;
   ReconstructOptions o;
   CLI::App app{"Build the 3D model from the capture's range pass, by its shape. Organised range "
-               "grids: per-scan normals and filters, registration from the tags' table angles "
-               "(pairwise point-to-plane ICP, pose graph, multi-view ICP). Line-laser profiles: "
+               "grids: per-scan normals and filters, registration from the tags' table angles, "
+               "checked by global registration (FPFH features, RANSAC), which places the scans "
+               "without an angle or with one it contradicts; then pairwise point-to-plane ICP, "
+               "pose graph, multi-view ICP. A scan nothing joins is named and left out. Line-laser profiles: "
                "one cloud placed by the calibration's cam_from_table (no registration), outlier "
                "and table removal, normals facing the camera. Then for both: Poisson surface, "
                "quadric decimation, normals and reflectance per vertex. Writes "
