@@ -486,6 +486,19 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
     p.translation() = world[i].block<3, 1>(0, 3);
     out.world_from_scan.push_back(p);
   }
+  // Every confident global result must agree with the final poses: one that does not means two
+  // fits of the same scans, each confident, and no way here to tell which is right.
+  for (const GlobalPair& g : global) {
+    if (!g.confident || !is_placed[g.source] || !is_placed[g.target]) continue;
+    const Pose3 final_t_from_s = out.world_from_scan[g.target].inverse() * out.world_from_scan[g.source];
+    const double deg = RotationAngleDeg(final_t_from_s.inverse() * g.target_from_source);
+    if (deg > o.max_prior_disagreement_deg)
+      throw Error("registration is ambiguous: the final poses of scans " + std::to_string(g.source) +
+                  " and " + std::to_string(g.target) + " differ by " + std::to_string(int(deg)) +
+                  " deg from a confident global result (overlap " +
+                  std::to_string(int(100 * g.overlap)) + " %)",
+                  Code::kFault);
+  }
   // Residuals under the final poses, point-to-plane, the multi-view stage's thinned points
   // against full resolution: the graph's pairs, and each placed scan against all the others.
   {

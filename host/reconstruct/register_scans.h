@@ -134,7 +134,8 @@ struct RegistrationResult {
 
 // scans and angles_deg (table angle of each scan; NaN = none tagged) are parallel. Scans left
 // unregistered keep the identity pose and stay out of the pairs. Throws er::Error on bad input,
-// and when scan 0 (the world) joins no other scan.
+// when scan 0 (the world) joins no other scan, and when the final poses contradict a confident
+// global result (ambiguous: two confident fits of the same scans).
 RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
                                  const std::vector<double>& angles_deg,
                                  const RegistrationOptions& options);

@@ -107,6 +107,36 @@ TEST(RegistrationTest, AScanOfSomethingElseIsLeftOut) {
              1.0, "bun045 onto bun000, no angle");
 }
 
+// With the check of tagged angles off, a tag 180 degrees off is trusted; the scan without an angle
+// between them then has two confident global results that the final poses cannot both meet,
+// and the registration stops naming the scans instead of returning a wrong model.
+TEST(RegistrationTest, FinalPosesThatContradictAConfidentResultAreAnError) {
+  const Eigen::Vector3d centre(0.01, 0.0, -0.005);
+  std::vector<ScanCloud> clouds;
+  for (double a : {0.0, 40.0, 20.0})
+    clouds.push_back(MakeScanCloud(test::ScanAt(a, centre, 5e-5, unsigned(a) + 1), {}));
+  RegistrationOptions o;
+  o.check_priors = false;
+  o.try_axis_flip = false;
+  std::string what;
+  try {
+    RegisterScans(clouds, {0.0, 220.0, std::nan("")}, o);
+  } catch (const Error& e) {
+    what = e.what();
+  }
+  std::printf("check off: %s\n", what.c_str());
+  EXPECT_NE(what.find("ambiguous"), std::string::npos) << what;
+  EXPECT_NE(what.find("scans 2 and 1"), std::string::npos) << what;
+  // With the check on, the wrong tag is caught and the same scans register.
+  const RegistrationResult r =
+      RegisterScans(clouds, {0.0, 220.0, std::nan("")}, RegistrationOptions{});
+  EXPECT_TRUE(r.scans[1].prior_rejected);
+  ExpectNear(r.world_from_scan[1], test::WorldFromScan(40.0, centre), 0.1, 0.2,
+             "40 deg scan tagged 220");
+  ExpectNear(r.world_from_scan[2], test::WorldFromScan(20.0, centre), 0.1, 0.2,
+             "20 deg scan without an angle");
+}
+
 TEST(RegistrationTest, StanfordConfErrorsNameTheLine) {
   const std::string path = std::string(ER_BIN_DIR) + "/bad_reconstruct_test.conf";
   std::filesystem::create_directories(ER_BIN_DIR);
