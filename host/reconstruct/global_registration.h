@@ -37,9 +37,9 @@ struct GlobalRegistrationOptions {
   int refine_iterations = 40;
   // A result is confident when at least this fraction of the smaller scan's refined points
   // find a match within refine_distance, at a point-to-plane RMS of at most max_rms (metres).
-  // The RMS is what tells right from wrong: on the bunny's 15 pairs the right fits lie at
-  // 0.12-0.17 mm, the wrong ones (folded onto a side of similar shape) at 0.5 mm and more,
-  // some of them with as much overlap as right fits of scans 90 degrees apart.
+  // The RMS is what tells right from wrong: a wrong fit (a scan folded onto a side of similar
+  // shape) can overlap as much as a right fit of scans far apart, but lies several times
+  // farther from the surface than the scanner's noise (docs/reconstruct.md).
   double min_overlap = 0.2;
   double max_rms = 0.0003;
 

@@ -406,8 +406,8 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
     Eigen::Matrix4d w = init;
     for (int l = 0; l <= last; ++l)
       w = Icp(*pyr[u].level[l], placed[l], o.levels[l], w).transformation_;
-    // Against all placed scans the pair result can only improve; one that slid far has found a
-    // wrong fit elsewhere, and the pair result stands.
+    // Against all placed scans the pose should move little from the pair result; one that turns
+    // far has slid into a wrong fit elsewhere, and the pair result stands.
     if (RotationAngleDeg(Pose3(Eigen::Matrix4d(init.inverse() * w))) > o.max_coarse_turn_deg) {
       log->warn("scan {}: refining its global pose against the placed scans turned it more than "
                 "{:.0f} deg; keeping the pair result", u, o.max_coarse_turn_deg);
