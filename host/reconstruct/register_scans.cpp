@@ -75,6 +75,7 @@ Status RegistrationOptions::Check() const {
   ER_RETURN_IF_ERROR(multiview.Check().Prefixed("multiview"));
   ER_RETURN_IF_ERROR(global.Check().Prefixed("global"));
   if (check_neighbours < 0) return {Code::kInvalidArgument, "check_neighbours must be >= 0"};
+  if (!(max_prior_gap_deg > 0.0)) return {Code::kInvalidArgument, "max_prior_gap_deg must be > 0"};
   if (!(max_prior_disagreement_deg > 0.0))
     return {Code::kInvalidArgument, "max_prior_disagreement_deg must be > 0"};
   return Status::Ok();
@@ -262,12 +263,14 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
     double a = std::fmod(angles_deg[i] - angles_deg[0], 360.0);
     return a < 0 ? a + 360.0 : a;
   };
-  std::vector<int> order{0};
+  std::vector<int> tagged_order{0};
   if (trusted(0))
     for (int i = 1; i < n; ++i)
-      if (trusted(i)) order.push_back(i);
-  std::stable_sort(order.begin() + 1, order.end(), [&](int a, int b) { return rel(a) < rel(b); });
-  const int n_tagged_placed = static_cast<int>(order.size());
+      if (trusted(i)) tagged_order.push_back(i);
+  std::stable_sort(tagged_order.begin() + 1, tagged_order.end(),
+                   [&](int a, int b) { return rel(a) < rel(b); });
+  // The placement order (scan 0 first); centre_from reads scan 0 as order[0].
+  std::vector<int> order{0};
 
   std::vector<Eigen::Matrix4d> world(n, Eigen::Matrix4d::Identity());
   // The scans placed so far, in the world frame, at every level: each new scan is registered
@@ -361,19 +364,29 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
 
   // The axis sign, when neither given nor told by the global results: the one under which the
   // first neighbour overlaps best.
-  if (!axis_sign_known && n_tagged_placed >= 2) {
-    const Fit plus = coarse(order[1], order[0], axis, {});
-    const Fit minus = coarse(order[1], order[0], -axis, {});
+  if (!axis_sign_known && tagged_order.size() >= 2) {
+    const Fit plus = coarse(tagged_order[1], 0, axis, {});
+    const Fit minus = coarse(tagged_order[1], 0, -axis, {});
     log->debug("axis sign test: overlap {:.3f} (+) vs {:.3f} (-)", plus.score, minus.score);
     if (minus.score > plus.score) axis = -axis;
   }
   out.axis = axis;
-  // Pose-graph odometry edges (source, target): each scan with the one it was placed after.
+  // Pose-graph odometry edges (source, target): each scan with the one it was placed against.
   std::set<std::pair<int, int>> odometry;
-  std::vector<int> placed_ids;
-  for (int k = 1; k < n_tagged_placed; ++k) {
-    const int s = order[k];
-    Fit f = coarse(s, order[k - 1], axis, placed_ids);
+  std::vector<int> placed_ids;  // placed from their angles, after scan 0
+  std::vector<bool> is_placed(n, false);
+  is_placed[0] = true;
+  // The placed scan with a trusted angle nearest to s's, and how far (degrees).
+  auto nearest_tagged = [&](int s) {
+    std::pair<int, double> best{-1, 1e9};
+    for (int i : tagged_order) {
+      const double gap = std::abs(std::remainder(angles_deg[s] - angles_deg[i], 360.0));
+      if (is_placed[i] && gap < best.second) best = {i, gap};
+    }
+    return best;
+  };
+  auto place_tagged = [&](int s, int prev) {
+    Fit f = coarse(s, prev, axis, placed_ids);
     for (int l = 1; l <= last; ++l)
       f.world_from_s = Icp(*pyr[s].level[l], placed[l], o.levels[l], f.world_from_s).transformation_;
     world[s] = f.world_from_s;
@@ -383,20 +396,33 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
     log->debug("scan {}: coarse overlap {:.3f} at offset {:+.0f}", s, f.score, f.offset);
     place(s);
     placed_ids.push_back(s);
-    odometry.insert({s, order[k - 1]});
+    is_placed[s] = true;
+    order.push_back(s);
+    odometry.insert({s, prev});
+  };
+  std::vector<int> deferred;
+  // In angle order, each against its predecessor (the last placed one before it).
+  int prev = 0;
+  for (std::size_t k = 1; k < tagged_order.size(); ++k) {
+    const int s = tagged_order[k];
+    if (std::abs(std::remainder(angles_deg[s] - angles_deg[prev], 360.0)) > o.max_prior_gap_deg) {
+      deferred.push_back(s);
+      continue;
+    }
+    place_tagged(s, prev);
+    prev = s;
   }
+  const int n_tagged_placed = static_cast<int>(order.size());
 
   // The rest by their global pair results: repeatedly the scan whose confident result against a
   // placed scan overlaps most, refined against every placed scan.
-  std::vector<bool> is_placed(n, false);
-  for (int i : order) is_placed[i] = true;
-  for (;;) {
+  auto place_global = [&]() {
     const GlobalPair* best = nullptr;
     for (const GlobalPair& g : global)
       if (g.confident && is_placed[g.source] != is_placed[g.target] &&
           (!best || g.overlap > best->overlap))
         best = &g;
-    if (!best) break;
+    if (!best) return false;
     const bool source_new = !is_placed[best->source];
     const int u = source_new ? best->source : best->target;
     const int p = source_new ? best->target : best->source;
@@ -425,6 +451,23 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
     is_placed[u] = true;
     order.push_back(u);
     odometry.insert({u, p});
+    return true;
+  };
+  // Global placements first; a deferred tagged scan (the nearest to a placed one first) when none
+  // is left, as it may join scans only it overlaps.
+  for (;;) {
+    while (place_global()) {
+    }
+    int next = -1;
+    std::pair<int, double> next_prev{-1, 1e9};
+    for (int s : deferred)
+      if (!is_placed[s])
+        if (const auto np = nearest_tagged(s); np.first >= 0 && np.second < next_prev.second) {
+          next = s;
+          next_prev = np;
+        }
+    if (next < 0) break;
+    place_tagged(next, next_prev.first);
   }
   for (int i = 0; i < n; ++i)
     if (!is_placed[i])
@@ -541,13 +584,16 @@ RegistrationResult RegisterScans(const std::vector<ScanCloud>& scans,
       if (i == 0 || !trusted(i) || !trusted(0)) continue;
       const double nominal = std::remainder(angles_deg[0] - angles_deg[i], 360.0);
       const Eigen::AngleAxisd aa(Eigen::Matrix3d(world[i].block<3, 3>(0, 0)));
-      if (std::abs(nominal) < 1.0 || aa.angle() < 1e-6) continue;
+      // A half turn's axis has no sign of its own (and the nominal's sign flips at 180): left out.
+      if (std::abs(nominal) < 1.0 || std::abs(nominal) > 170.0 || aa.angle() < 1e-6 ||
+          aa.angle() > 170.0 * kDeg)
+        continue;
       sum += (nominal > 0 ? 1.0 : -1.0) * aa.angle() * aa.axis();
     }
     if (sum.norm() == 0) {
       for (int i : order) {
         const Eigen::AngleAxisd aa(Eigen::Matrix3d(world[i].block<3, 3>(0, 0)));
-        if (aa.angle() < 1e-6 || aa.angle() > M_PI - 1e-3) continue;  // 180 deg: no sign
+        if (aa.angle() < 1e-6 || aa.angle() > 170.0 * kDeg) continue;  // half turns: no sign
         sum += (aa.axis().dot(axis) >= 0 ? 1.0 : -1.0) * aa.angle() * aa.axis();
       }
     }

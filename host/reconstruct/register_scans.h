@@ -44,6 +44,10 @@ struct RegistrationOptions {
   // dropped; when all are, the sweep is repeated with the second level's correspondence
   // distance, and failing that the best unrefined prior is kept for the finer levels.
   double max_coarse_turn_deg = 10.0;
+  // A tagged scan farther than this (degrees) from every placed tagged scan waits until the
+  // scans between are placed (globally, or by their own angles): against far-off scans alone its
+  // coarse sweep has little overlap to work with and can settle on a wrong fit.
+  double max_prior_gap_deg = 100.0;
   // Coarse-to-fine levels; the first one is the one the offsets are tried at.
   std::vector<IcpLevel> levels{{0.005, 0.02, 40}, {0.002, 0.006, 40}, {0.001, 0.003, 50}};
   // Pairs other than neighbours whose overlap (fraction of matched points at the last level)

@@ -8,9 +8,14 @@
 #include <cmath>
 #include <map>
 
+#include "common/dataset.h"
+#include "host/import/scan_import.h"
+#include "host/reconstruct/dataset_scans.h"
 #include "host/reconstruct/mesh_distance.h"
+#include "host/reconstruct/omp_limit.h"
 #include "host/reconstruct/reconstruct.h"
 #include "host/reconstruct/stanford_conf.h"
+#include "tests/reconstruct/sim_scans.h"
 
 namespace er {
 namespace {
@@ -214,6 +219,57 @@ TEST(BunnyTest, AxisGivenTheWrongWayRoundIsReversed) {
   EXPECT_EQ(contradicted, 0) << "under the reversed axis every confident check agrees";
   EXPECT_GT(r.registration.axis.dot(-Eigen::Vector3d::UnitY()), 0.99);
   ExpectLabPoses(scans, angles, BunnyFiles(), r.registration);
+}
+
+// Plain PLY point clouds (no grid, no normals: reconstruct estimates them) imported without
+// angles: registered globally, against the lab.
+TEST(BunnyTest, PlyPointCloudsWithoutAnglesRegisterGlobally) {
+  if (!HaveBunny()) GTEST_SKIP() << "no bunny data in " << kBunny;
+  const std::vector<RangeScan> all = ReadBunny();
+  const test::TempDir tmp;
+  ScanImportOptions io;
+  std::vector<RangeScan> scans;
+  std::vector<std::string> files;
+  for (int i : {0, 1, 5}) {  // bun000, bun045, bun315
+    TriMesh cloud;
+    for (std::size_t k = 0; k < all[i].points.size(); ++k)
+      if (all[i].valid[k]) cloud.vertices.push_back(all[i].points[k]);
+    const std::string path = tmp.path() + "/" + kScans[i].first;
+    ASSERT_TRUE(WriteMeshPly(path, cloud).ok());
+    io.files.push_back(path);
+    scans.push_back(all[i]);
+    files.push_back(kScans[i].first);
+  }
+  io.out = tmp.path() + "/capture";
+  ImportPointClouds(io, "ply");
+  Dataset d;
+  ASSERT_TRUE(OpenDataset(io.out, d).ok());
+  ReconstructOptions ro;
+  const DatasetScans in = LoadDatasetScans(d, ro);
+  const OmpThreadLimit one(1);
+  const RegistrationResult r = RegisterScans(in.clouds, in.angles_deg, ro.registration);
+  ExpectLabPoses(scans, in.angles_deg, files, r);
+}
+
+// Angles for some scans only (`--angles 0,45,?,180,?,315`): the tagged ones placed from their
+// angles, the rest globally against them. bun180, 135 deg from every other tagged scan, waits
+// for the scans between, and its check pairs against bun045 and bun315 are not confident.
+TEST(BunnyTest, SomeScansWithoutAnglesJoinTheTaggedOnes) {
+  if (!HaveBunny()) GTEST_SKIP() << "no bunny data in " << kBunny;
+  const std::vector<RangeScan> scans = ReadBunny();
+  const double nan = std::nan("");
+  const std::vector<double> angles{0, 45, nan, 180, nan, 315};
+  const OmpThreadLimit one(1);
+  std::vector<ScanCloud> clouds;
+  for (const RangeScan& s : scans) clouds.push_back(MakeScanCloud(s, ScanCloudOptions{}));
+  const RegistrationResult r = RegisterScans(clouds, angles, RegistrationOptions{});
+  ExpectLabPoses(scans, angles, BunnyFiles(), r);
+  for (int i : {2, 4}) EXPECT_EQ(r.scans[i].placement, ScanPlacement::kGlobal) << kScans[i].first;
+  for (int i : {1, 5})
+    EXPECT_EQ(r.scans[i].placement, ScanPlacement::kTaggedPrior) << kScans[i].first;
+  // The same axis sense as with all six angles tagged: bun045 turned by -34.3 deg.
+  EXPECT_NEAR(r.turn_deg[1], -34.27, 0.3);
+  EXPECT_GT(r.axis.dot(-Eigen::Vector3d::UnitY()), 0.99);
 }
 
 }  // namespace
