@@ -107,9 +107,10 @@ TEST(RegistrationTest, AScanOfSomethingElseIsLeftOut) {
              1.0, "bun045 onto bun000, no angle");
 }
 
-// With the check of tagged angles off, a tag 180 degrees off is trusted; the scan without an angle
-// between them then has two confident global results that the final poses cannot both meet,
-// and the registration stops naming the scans instead of returning a wrong model.
+// With the check of tagged angles off, and no waiting for far tagged scans, a tag 180 degrees off
+// is trusted and placed against scan 0 alone; the scan without an angle between them then has
+// two confident global results that the final poses cannot both meet, and the registration
+// stops naming the scans instead of returning a wrong model.
 TEST(RegistrationTest, FinalPosesThatContradictAConfidentResultAreAnError) {
   const Eigen::Vector3d centre(0.01, 0.0, -0.005);
   std::vector<ScanCloud> clouds;
@@ -117,6 +118,7 @@ TEST(RegistrationTest, FinalPosesThatContradictAConfidentResultAreAnError) {
     clouds.push_back(MakeScanCloud(test::ScanAt(a, centre, 5e-5, unsigned(a) + 1), {}));
   RegistrationOptions o;
   o.check_priors = false;
+  o.max_prior_gap_deg = 180.0;
   o.try_axis_flip = false;
   std::string what;
   try {
