@@ -2,6 +2,7 @@
 // real bunny scans against the lab's alignment.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -79,6 +80,63 @@ TEST(RegistrationTest, BunnyPairFromNominalAngles) {
   std::printf("bun045: lab angle %.2f deg against the nominal 45\n", RotationAngleDeg(truth));
   const RegistrationResult r = RegisterScans(clouds, {0.0, 45.0}, RegistrationOptions{});
   ExpectNear(r.world_from_scan[1], truth, 0.3, 1.0, "bun045 onto bun000");
+}
+
+// A scan of another object, without an angle, joins no scan confidently: it is named
+// unregistered and left out, and the bunny scans still register.
+TEST(RegistrationTest, AScanOfSomethingElseIsLeftOut) {
+  const std::string dir = std::string(ER_SHARED_DATA_DIR) + "/bunny";
+  if (!std::filesystem::exists(dir + "/bun.conf")) GTEST_SKIP() << "no bunny data in " << dir;
+  std::vector<ScanCloud> clouds;
+  for (const char* f : {"bun000.ply", "bun045.ply"}) {
+    RangeScan s;
+    ASSERT_TRUE(ReadRangeScanPly(dir + "/" + f, s).ok());
+    clouds.push_back(MakeScanCloud(s, ScanCloudOptions{}));
+  }
+  clouds.push_back(MakeScanCloud(test::ScanAt(0.0, Eigen::Vector3d::Zero(), 5e-5), {}));
+  const RegistrationResult r =
+      RegisterScans(clouds, {0.0, std::nan(""), std::nan("")}, RegistrationOptions{});
+  EXPECT_EQ(r.scans[1].placement, ScanPlacement::kGlobal);
+  EXPECT_EQ(r.scans[2].placement, ScanPlacement::kUnregistered);
+  for (const PairResidual& p : r.pairs) EXPECT_NE(p.source, 2) << "in the pairs";
+  std::vector<StanfordConfScan> conf;
+  ASSERT_TRUE(ReadStanfordConf(dir + "/bun.conf", conf).ok());
+  std::map<std::string, Pose3> lab;
+  for (const auto& c : conf) lab[c.file] = c.world_from_scan;
+  ExpectNear(r.world_from_scan[1], lab.at("bun000.ply").inverse() * lab.at("bun045.ply"), 0.3,
+             1.0, "bun045 onto bun000, no angle");
+}
+
+// With the check of tagged angles off, and no waiting for far tagged scans, a tag 180 degrees off
+// is trusted and placed against scan 0 alone; the scan without an angle between them then has
+// two confident global results that the final poses cannot both meet, and the registration
+// stops naming the scans instead of returning a wrong model.
+TEST(RegistrationTest, FinalPosesThatContradictAConfidentResultAreAnError) {
+  const Eigen::Vector3d centre(0.01, 0.0, -0.005);
+  std::vector<ScanCloud> clouds;
+  for (double a : {0.0, 40.0, 20.0})
+    clouds.push_back(MakeScanCloud(test::ScanAt(a, centre, 5e-5, unsigned(a) + 1), {}));
+  RegistrationOptions o;
+  o.check_priors = false;
+  o.max_prior_gap_deg = 180.0;
+  o.try_axis_flip = false;
+  std::string what;
+  try {
+    RegisterScans(clouds, {0.0, 220.0, std::nan("")}, o);
+  } catch (const Error& e) {
+    what = e.what();
+  }
+  std::printf("check off: %s\n", what.c_str());
+  EXPECT_NE(what.find("ambiguous"), std::string::npos) << what;
+  EXPECT_NE(what.find("scans 2 and 1"), std::string::npos) << what;
+  // With the check on, the wrong tag is caught and the same scans register.
+  const RegistrationResult r =
+      RegisterScans(clouds, {0.0, 220.0, std::nan("")}, RegistrationOptions{});
+  EXPECT_TRUE(r.scans[1].prior_rejected);
+  ExpectNear(r.world_from_scan[1], test::WorldFromScan(40.0, centre), 0.1, 0.2,
+             "40 deg scan tagged 220");
+  ExpectNear(r.world_from_scan[2], test::WorldFromScan(20.0, centre), 0.1, 0.2,
+             "20 deg scan without an angle");
 }
 
 TEST(RegistrationTest, StanfordConfErrorsNameTheLine) {
