@@ -62,6 +62,15 @@ void PrintSweepSummary(const SweepCalibration& c, const std::string& out, const 
     else
       std::printf("light %d: typed-in (%.4f, %.4f, %.4f) m kept: %s\n", l.id, p.x(), p.y(), p.z(), l.note.c_str());
   }
+  if (c.photometry_fitted) {
+    const Photometry& p = c.photometry.photometry;
+    std::printf("photometry: white balance R %.4f B %.4f (G 1), corners at %.1f %% of the centre's light, "
+                "response from %d frames at %d exposures (%.4f rms)\n",
+                p.white_balance[0], p.white_balance[2], 100 * p.Vignetting(0, 0), c.photometry.frames,
+                c.photometry.exposures, c.photometry.response_rms);
+  } else {
+    std::printf("photometry: no white-card frames; the typed-in photometry is kept\n");
+  }
   for (const LeftOutImage& l : c.left_out) std::printf("  left out %s: %s\n", l.image.c_str(), l.reason.c_str());
   std::printf("calibration: %s\npicture: %s\n", out.c_str(), png.c_str());
 }
