@@ -53,6 +53,21 @@ if(LIBCAMERA_FOUND)
   add_library(er_hal_libcamera libcamera/libcamera_camera.cpp)
   target_link_libraries(er_hal_libcamera PUBLIC er_common er_hal_drivers er_hal_libcamera_logic
                         PRIVATE PkgConfig::LIBCAMERA)
+  # ExposureTimeMode / AnalogueGainMode (libcamera 0.4 and later, where AeEnable alone leaves
+  # them automatic): asked of the headers, not inferred from a version number.
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_INCLUDES ${LIBCAMERA_INCLUDE_DIRS})
+  set(CMAKE_REQUIRED_FLAGS "-std=c++20")
+  check_cxx_source_compiles("#include <libcamera/control_ids.h>
+    int main() { return libcamera::controls::ExposureTimeModeManual +
+                        libcamera::controls::AnalogueGainModeManual +
+                        static_cast<int>(libcamera::controls::ExposureTimeMode.id()); }"
+    ER_LIBCAMERA_HAS_MODE_CONTROLS)
+  unset(CMAKE_REQUIRED_INCLUDES)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(ER_LIBCAMERA_HAS_MODE_CONTROLS)
+    target_compile_definitions(er_hal_libcamera PRIVATE ER_LIBCAMERA_HAS_MODE_CONTROLS=1)
+  endif()
 endif()
 
 add_library(er_hal rig_devices.cpp)

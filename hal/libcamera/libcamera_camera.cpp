@@ -1,6 +1,7 @@
 #include "hal/libcamera/libcamera_camera.h"
 
 #include <sys/mman.h>
+#include <time.h>
 
 #include <chrono>
 #include <condition_variable>
@@ -55,6 +56,18 @@ Range RangeOf(const lc::ControlInfoMap& m, const lc::ControlId& id) {
   return r;
 }
 
+Nanos Now(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<Nanos>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
+}
+
+// A stamp older than this on both clocks is on neither: frames complete within a frame time.
+constexpr Nanos kMaxStampAgeNs = 5 * kNsPerSec;
+// Frames whose metadata still shows other exposure or gain than planned, before the camera
+// counts as not honouring the manual controls (the Pi applies them within a few frames).
+constexpr int kMaxUnappliedFrames = 30;
+
 }  // namespace
 
 struct LibcameraCamera::Impl {
@@ -78,6 +91,9 @@ struct LibcameraCamera::Impl {
   bool configured = false;
   bool streaming = false;
   Nanos frame_duration_ns = kNsPerSec / 5;  // until metadata tells; errs towards an earlier start
+  std::optional<StampClockChoice> stamp_clock;  // found from the first frame after Start
+  bool controls_applied = false;                // a frame has shown the planned controls
+  int unapplied_frames = 0;
   SequenceTracker sequence;
 
   std::mutex mu;
@@ -93,6 +109,10 @@ struct LibcameraCamera::Impl {
 
   void SetControls(lc::ControlList& c) const {
     if (plan.ae_off) c.set(lc::controls::AeEnable, false);
+#ifdef ER_LIBCAMERA_HAS_MODE_CONTROLS
+    if (plan.exposure_manual) c.set(lc::controls::ExposureTimeMode, lc::controls::ExposureTimeModeManual);
+    if (plan.gain_manual) c.set(lc::controls::AnalogueGainMode, lc::controls::AnalogueGainModeManual);
+#endif
     if (plan.exposure_time_us) c.set(lc::controls::ExposureTime, *plan.exposure_time_us);
     if (plan.analogue_gain) c.set(lc::controls::AnalogueGain, *plan.analogue_gain);
     if (plan.awb_off) c.set(lc::controls::AwbEnable, false);
@@ -210,6 +230,10 @@ Status LibcameraCamera::Configure(const CameraSettings& settings) {
   offered.analogue_gain = RangeOf(info, lc::controls::AnalogueGain);
   offered.awb_enable = RangeOf(info, lc::controls::AwbEnable);
   offered.colour_gains = RangeOf(info, lc::controls::ColourGains);
+#ifdef ER_LIBCAMERA_HAS_MODE_CONTROLS
+  offered.exposure_time_mode = RangeOf(info, lc::controls::ExposureTimeMode);
+  offered.analogue_gain_mode = RangeOf(info, lc::controls::AnalogueGainMode);
+#endif
   ControlPlan plan;
   ER_RETURN_IF_ERROR(PlanControls(settings, offered, d.cfg.strict_controls, plan));
   for (const std::string& n : plan.notes) L()->info("{}: note: {}", d.camera->id(), n);
@@ -261,6 +285,9 @@ Status LibcameraCamera::Start() {
     d.done.clear();
   }
   d.sequence.Restart();
+  d.stamp_clock.reset();
+  d.controls_applied = false;
+  d.unapplied_frames = 0;
   for (auto& r : d.requests)
     if (int e = d.camera->queueRequest(r.get()); e < 0)
       return {Code::kIo, "queueRequest failed (" + std::to_string(e) + ")"};
@@ -298,6 +325,7 @@ Status LibcameraCamera::Capture(CameraFrame& out, Nanos timeout) {
     if (dropped > 0) L()->debug("{} frames dropped before sequence {}", dropped, seq);
     if (auto fd = md.get(lc::controls::FrameDuration)) d.frame_duration_ns = *fd * 1000;
     Status s;
+    bool not_yet_manual = false;
     if (fm.status != lc::FrameMetadata::FrameSuccess) {
       s = {Code::kDataLoss, "frame not captured completely"};
     } else {
@@ -322,9 +350,34 @@ Status LibcameraCamera::Capture(CameraFrame& out, Nanos timeout) {
       out.white_balance = d.plan.white_balance;
       out.sequence = seq;
       const auto sensor = md.get(lc::controls::SensorTimestamp);
-      out.exposure_start_ns = ExposureStartNs(sensor ? std::optional<std::int64_t>(*sensor)
-                                                     : std::nullopt,
-                                              fm.timestamp, out.exposure_us, d.frame_duration_ns);
+      const Nanos stamp = sensor && *sensor > 0 ? *sensor : static_cast<Nanos>(fm.timestamp);
+      if (!d.stamp_clock) {
+        StampClockChoice c;
+        s = ChooseStampClock(stamp, Now(CLOCK_MONOTONIC), Now(CLOCK_BOOTTIME), kMaxStampAgeNs, c);
+        if (s.ok()) {
+          d.stamp_clock = c;
+          L()->info("{}: frame timestamps are on {}", d.camera->id(),
+                    c.clock == StampClock::kMonotonic ? "CLOCK_MONOTONIC" : "CLOCK_BOOTTIME");
+        }
+      }
+      if (s.ok())
+        out.exposure_start_ns =
+            ExposureStartNs(sensor ? std::optional<std::int64_t>(*sensor) : std::nullopt,
+                            fm.timestamp, out.exposure_us, d.frame_duration_ns) +
+            d.stamp_clock->to_monotonic_ns;
+      if (s.ok() && !d.controls_applied) {
+        d.controls_applied =
+            ControlsApplied(d.plan, exposure ? std::optional<double>(*exposure) : std::nullopt,
+                            gain ? std::optional<double>(*gain) : std::nullopt);
+        if (!d.controls_applied && ++d.unapplied_frames > kMaxUnappliedFrames)
+          s = {Code::kUnsupported,
+               "exposure_us, gain: after " + std::to_string(kMaxUnappliedFrames) +
+                   " frames the camera still reports " + std::to_string(out.exposure_us) +
+                   " us at gain " + std::to_string(out.gain) + " (asked " +
+                   std::to_string(d.plan.exposure_us) + " us, " + std::to_string(d.plan.gain) + ")"};
+        else if (!d.controls_applied)
+          not_yet_manual = true;
+      }
     }
     r->reuse(lc::Request::ReuseBuffers);
     d.SetControls(r->controls());
@@ -332,6 +385,10 @@ Status LibcameraCamera::Capture(CameraFrame& out, Nanos timeout) {
       return {Code::kIo, "queueRequest failed (" + std::to_string(e) + ")"};
     if (s.code() == Code::kDataLoss) {
       L()->warn("frame {}: {}; taking the next", seq, s.message());
+      continue;
+    }
+    if (not_yet_manual) {
+      L()->debug("frame {}: exposed before the manual controls took effect; taking the next", seq);
       continue;
     }
     return s;

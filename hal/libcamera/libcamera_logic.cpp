@@ -39,8 +39,11 @@ Status PlanControls(const CameraSettings& s, const ControlsOffered& o, bool stri
     plan.notes.push_back(text);
     if (counts) hard.push_back(text);
   };
-  if (o.ae_enable.present) plan.ae_off = true;
-  else note("exposure_us: the camera has no AeEnable control", true);
+  plan.ae_off = o.ae_enable.present;
+  plan.exposure_manual = o.exposure_time_mode.present;
+  plan.gain_manual = o.analogue_gain_mode.present;
+  if (!plan.ae_off && !plan.exposure_manual)
+    note("exposure_us: the camera has neither AeEnable nor ExposureTimeMode", true);
   if (o.exposure_time_us.present) {
     bool clamped = false;
     const double v = Clamp(o.exposure_time_us, s.exposure_us, clamped);
@@ -90,10 +93,41 @@ Status PlanControls(const CameraSettings& s, const ControlsOffered& o, bool stri
 Nanos ExposureStartNs(std::optional<std::int64_t> sensor_timestamp_ns,
                       std::uint64_t buffer_timestamp_ns, double exposure_us,
                       Nanos frame_duration_ns) {
-  if (sensor_timestamp_ns && *sensor_timestamp_ns > 0) return *sensor_timestamp_ns;
-  return static_cast<Nanos>(buffer_timestamp_ns) -
-         static_cast<Nanos>(std::llround(std::max(0.0, exposure_us) * 1e3)) -
-         std::max<Nanos>(0, frame_duration_ns);
+  const Nanos exposure_ns = static_cast<Nanos>(std::llround(std::max(0.0, exposure_us) * 1e3));
+  if (sensor_timestamp_ns && *sensor_timestamp_ns > 0) return *sensor_timestamp_ns - exposure_ns;
+  return static_cast<Nanos>(buffer_timestamp_ns) - exposure_ns - std::max<Nanos>(0, frame_duration_ns);
+}
+
+Status ChooseStampClock(Nanos stamp_ns, Nanos monotonic_now_ns, Nanos boottime_now_ns,
+                        Nanos max_age_ns, StampClockChoice& out) {
+  auto fits = [&](Nanos now) { return stamp_ns <= now && stamp_ns >= now - max_age_ns; };
+  if (fits(monotonic_now_ns)) {
+    out = {StampClock::kMonotonic, 0};
+    return Status::Ok();
+  }
+  if (fits(boottime_now_ns)) {
+    out = {StampClock::kBoottime, monotonic_now_ns - boottime_now_ns};
+    return Status::Ok();
+  }
+  return {Code::kIo, "camera: a frame's timestamp " + Num(static_cast<double>(stamp_ns) * 1e-9) +
+                         " s is on neither CLOCK_MONOTONIC (now " +
+                         Num(static_cast<double>(monotonic_now_ns) * 1e-9) + " s) nor CLOCK_BOOTTIME (now " +
+                         Num(static_cast<double>(boottime_now_ns) * 1e-9) +
+                         " s): the settle check cannot trust it"};
+}
+
+bool ControlsApplied(const ControlPlan& plan, std::optional<double> metadata_exposure_us,
+                     std::optional<double> metadata_gain, const AppliedTolerance& tol) {
+  if (plan.exposure_time_us && metadata_exposure_us) {
+    const double want = *plan.exposure_time_us;
+    if (std::abs(*metadata_exposure_us - want) > std::max(tol.exposure_us, tol.exposure_rel * want))
+      return false;
+  }
+  if (plan.analogue_gain && metadata_gain) {
+    const double want = *plan.analogue_gain;
+    if (std::abs(*metadata_gain - want) > tol.gain_rel * want) return false;
+  }
+  return true;
 }
 
 bool WantsFirstCamera(const std::string& device) { return device.empty() || device == "first"; }

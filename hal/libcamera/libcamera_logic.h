@@ -30,10 +30,15 @@ struct Range {
 };
 struct ControlsOffered {
   Range ae_enable, exposure_time_us, analogue_gain, awb_enable, colour_gains;
+  // libcamera 0.4 and later: automatic or manual, per control (0 auto, 1 manual). Where these
+  // are offered, AeEnable alone leaves exposure or gain automatic.
+  Range exposure_time_mode, analogue_gain_mode;
 };
 
 struct ControlPlan {
   bool ae_off = false;                           // set AeEnable = false
+  bool exposure_manual = false;                  // set ExposureTimeMode = Manual
+  bool gain_manual = false;                      // set AnalogueGainMode = Manual
   bool awb_off = false;                          // set AwbEnable = false
   std::optional<std::int32_t> exposure_time_us;  // ExposureTime
   std::optional<float> analogue_gain;            // AnalogueGain
@@ -45,20 +50,48 @@ struct ControlPlan {
   std::vector<std::string> notes;                // what could not be honoured
 };
 
-// AeEnable off, ExposureTime (us, clamped to its range), AnalogueGain (clamped), AwbEnable off,
+// AeEnable off (when offered), ExposureTimeMode and AnalogueGainMode manual (when offered; AE
+// counts as off with either), ExposureTime (us, clamped to its range), AnalogueGain (clamped), AwbEnable off,
 // ColourGains = (R/G, B/G) with the G gain in software, or all three in software without
 // ColourGains. Missing or clamped controls are notes; `strict` makes them kUnsupported.
 Status PlanControls(const CameraSettings& settings, const ControlsOffered& offered, bool strict,
                     ControlPlan& plan);
 
-// SensorTimestamp is documented as the start of exposure of the sensor's first row; the
-// pipeline handlers take it from the V4L2 buffer's CLOCK_MONOTONIC stamp (libcamera documents
-// CLOCK_BOOTTIME, the same clock on a board that never suspends). Without it the buffer's own
-// timestamp (end of frame) minus exposure and one frame duration errs early, as the sequencer
-// needs.
+// The earliest exposure start of a completed request. On a Raspberry Pi SensorTimestamp is when
+// the first row is read out, not when it began to expose (libcamera documents the start): taking
+// it as the start lets a frame exposed partly while the table moved pass the settle check. The
+// first row began exposing one exposure time earlier, so that is subtracted (on a pipeline that
+// stamps the true start this errs early, which only discards a frame more). Without
+// SensorTimestamp the buffer's own timestamp (end of frame) minus exposure and one frame
+// duration errs early too.
 Nanos ExposureStartNs(std::optional<std::int64_t> sensor_timestamp_ns,
                       std::uint64_t buffer_timestamp_ns, double exposure_us,
                       Nanos frame_duration_ns);
+
+// Which clock a camera stamps its frames on, found from the first frame rather than assumed:
+// libcamera documents CLOCK_BOOTTIME, the Raspberry Pi pipeline delivers CLOCK_MONOTONIC, and the
+// two differ by the time the board spent suspended. The rig's clock is CLOCK_MONOTONIC.
+enum class StampClock { kMonotonic, kBoottime };
+struct StampClockChoice {
+  StampClock clock = StampClock::kMonotonic;
+  Nanos to_monotonic_ns = 0;  // add to a stamp to put it on CLOCK_MONOTONIC
+};
+// `stamp_ns` came with a frame that completed just before both clocks were read; a stamp is
+// plausible on a clock when it lies in [now - max_age_ns, now]. kIo when it fits neither.
+Status ChooseStampClock(Nanos stamp_ns, Nanos monotonic_now_ns, Nanos boottime_now_ns,
+                        Nanos max_age_ns, StampClockChoice& out);
+
+// Whether a completed request's metadata shows the planned manual exposure and gain: the first
+// frames after start still carry the automatic values. The sensor quantises exposure to whole
+// lines and gain to its register steps, hence the tolerances; a value the metadata lacks cannot
+// be checked and counts as applied.
+struct AppliedTolerance {
+  double exposure_us = 100;       // absolute: a few line times at any resolution
+  double exposure_rel = 0.02;     // and relative, whichever is larger
+  double gain_rel = 0.03;         // analogue gain steps are at most ~3% apart
+};
+bool ControlsApplied(const ControlPlan& plan, std::optional<double> metadata_exposure_us,
+                     std::optional<double> metadata_gain, const AppliedTolerance& tol = {});
 
 // A camera id from the config: "" or "first" picks the first camera libcamera lists.
 bool WantsFirstCamera(const std::string& device);

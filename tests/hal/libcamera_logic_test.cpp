@@ -75,12 +75,74 @@ TEST(LibcameraLogic, ClampedOrMissingControlsAreNotesOrStrictErrors) {
   EXPECT_FALSE(PlanControls(s, uvc, true, p).ok());
 }
 
-TEST(LibcameraLogic, SensorTimestampIsTheStartElseTheBufferStampErrsEarly) {
+TEST(LibcameraLogic, ExposureStartIsOneExposureBeforeTheSensorTimestamp) {
+  // A Raspberry Pi stamps the first row's readout: the row began exposing 8 ms before.
   EXPECT_EQ(ExposureStartNs(std::optional<std::int64_t>(7'000'000'000), 7'050'000'000, 8000,
                             33'000'000),
-            7'000'000'000);
+            7'000'000'000 - 8'000'000);
   EXPECT_EQ(ExposureStartNs(std::nullopt, 7'050'000'000, 8000, 33'000'000),
             7'050'000'000 - 8'000'000 - 33'000'000);
+}
+
+TEST(LibcameraLogic, AFrameExposedWhileTheTableMovedFailsTheSettleCheck) {
+  // The table settles at t = 10 s; a 20 ms exposure read out 5 ms after it began 15 ms before.
+  const Nanos settled = 10'000'000'000;
+  const Nanos readout = settled + 5'000'000;
+  EXPECT_LT(ExposureStartNs(std::optional<std::int64_t>(readout), 0, 20000, 33'000'000), settled);
+  // Read out 25 ms after the settle: exposed wholly after it.
+  EXPECT_GE(ExposureStartNs(std::optional<std::int64_t>(settled + 25'000'000), 0, 20000, 33'000'000),
+            settled);
+}
+
+TEST(LibcameraLogic, TheStampClockIsFoundFromTheFirstFrame) {
+  const Nanos mono = 500'000'000'000;            // 500 s since boot, awake
+  const Nanos boot = mono + 3'600'000'000'000;   // and an hour suspended
+  StampClockChoice c;
+  ASSERT_TRUE(ChooseStampClock(mono - 20'000'000, mono, boot, kNsPerSec, c).ok());
+  EXPECT_EQ(c.clock, StampClock::kMonotonic);
+  EXPECT_EQ(c.to_monotonic_ns, 0);
+  ASSERT_TRUE(ChooseStampClock(boot - 20'000'000, mono, boot, kNsPerSec, c).ok());
+  EXPECT_EQ(c.clock, StampClock::kBoottime);
+  EXPECT_EQ(boot - 20'000'000 + c.to_monotonic_ns, mono - 20'000'000);
+  // A realtime (epoch) stamp, or one from the future, is on neither.
+  EXPECT_EQ(ChooseStampClock(1'766'000'000'000'000'000, mono, boot, kNsPerSec, c).code(), Code::kIo);
+  EXPECT_EQ(ChooseStampClock(mono + 50'000'000, mono, mono, kNsPerSec, c).code(), Code::kIo);
+}
+
+TEST(LibcameraLogic, ModeControlsSetExposureAndGainManual) {
+  // libcamera 0.4+ on a Pi: ExposureTimeMode and AnalogueGainMode, no AeEnable.
+  ControlsOffered o = PiCamera();
+  o.ae_enable = {};
+  o.exposure_time_mode = {true, 0, 1};
+  o.analogue_gain_mode = {true, 0, 1};
+  CameraSettings s;
+  ControlPlan p;
+  ASSERT_TRUE(PlanControls(s, o, true, p).ok());
+  EXPECT_FALSE(p.ae_off);
+  EXPECT_TRUE(p.exposure_manual);
+  EXPECT_TRUE(p.gain_manual);
+  // Both offered (the Pi's libcamera 0.4): both set.
+  o.ae_enable = {true, 0, 1};
+  ASSERT_TRUE(PlanControls(s, o, true, p).ok());
+  EXPECT_TRUE(p.ae_off && p.exposure_manual && p.gain_manual);
+  // Neither: exposure cannot be fixed.
+  o.ae_enable = {};
+  o.exposure_time_mode = {};
+  EXPECT_EQ(PlanControls(s, o, true, p).code(), Code::kUnsupported);
+}
+
+TEST(LibcameraLogic, AFrameCountsOnlyOnceItsMetadataShowsThePlannedControls) {
+  CameraSettings s;
+  s.exposure_us = 8000;
+  s.gain = 2.0;
+  ControlPlan p;
+  ASSERT_TRUE(PlanControls(s, PiCamera(), true, p).ok());
+  EXPECT_FALSE(ControlsApplied(p, 33000.0, 1.0));    // still the automatic values
+  EXPECT_FALSE(ControlsApplied(p, 8000.0, 1.0));     // exposure there, gain not yet
+  EXPECT_FALSE(ControlsApplied(p, 7500.0, 2.0));     // 6% short
+  EXPECT_TRUE(ControlsApplied(p, 7968.0, 2.0));      // quantised to whole lines
+  EXPECT_TRUE(ControlsApplied(p, 8000.0, 1.985f));   // a gain register step
+  EXPECT_TRUE(ControlsApplied(p, std::nullopt, std::nullopt));
 }
 
 TEST(LibcameraLogic, EmptyOrFirstPicksTheFirstCamera) {
