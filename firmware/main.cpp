@@ -165,7 +165,8 @@ int Run(const Args& args, const sigset_t& signals) {
     abort = false;
     scanning = true;
     worker = std::thread([&, profile] {
-      er::Sequencer seq(config, devices, device_clock, *spool, [&] { uplink.Notify(); }, abort);
+      er::Sequencer seq(config, devices, device_clock, *spool, [&] { uplink.Notify(); }, abort,
+                        er::SequencerOptions::FromConfig(config));
       seq.SetStateObserver([&, profile](er::ScanState st) {
         person_wait = st == er::ScanState::kWaiting;
         if (led) led->SetMode(er::LedModeFor(st));

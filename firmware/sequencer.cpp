@@ -56,6 +56,12 @@ const char* ScanStateName(ScanState s) {
   return "?";
 }
 
+SequencerOptions SequencerOptions::FromConfig(const RigConfig& config) {
+  SequencerOptions o;
+  o.max_stale_frames = hal::StaleFrameLimit(config.camera.buffers);
+  return o;
+}
+
 Status SequencerOptions::Check() const {
   if (max_stale_frames < 0) return {Code::kInvalidArgument, "max_stale_frames: expected >= 0"};
   if (max_camera_restarts < 0)

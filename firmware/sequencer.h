@@ -26,6 +26,8 @@ struct SequencerOptions {
   int max_stale_frames = 16;       // stale frames (exposed before settle / light switch) per stop
   int max_camera_restarts = 3;     // camera timeouts per stop, each answered by Stop + Start
   double person_timeout_s = 1800;  // waiting this long for the button before a board tilt faults
+  // The defaults, with max_stale_frames from camera.buffers (hal::StaleFrameLimit).
+  static SequencerOptions FromConfig(const RigConfig& config);
   Status Check() const;
 };
 

@@ -32,6 +32,13 @@ struct CameraFrame {
   std::array<double, 3> white_balance{1, 1, 1};
 };
 
+// How many frames in a row may have been exposed before some moment (the table settling, a light
+// or laser switching) without the camera being at fault: every buffer the driver had filled by
+// then and the one in flight, as many again in case the stream was restarted meanwhile, and a
+// margin of six. A fixed limit below the buffer count would fault every stop of a rig with many
+// buffers. 16 for the default 4 buffers.
+constexpr int StaleFrameLimit(int buffers) { return 2 * (buffers + 1) + 6; }
+
 class Camera : public Device {
  public:
   // Applies the settings; the backend reports what it could not honour as an error.

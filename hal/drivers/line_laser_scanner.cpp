@@ -41,6 +41,7 @@ LineLaserOptions LineLaserOptions::FromConfig(const RigConfig& config) {
   o.scanner_from_cam =
       config.calibration.scanner_from_table * config.calibration.cam_from_table.inverse();
   const CameraConfig& cc = config.camera;
+  o.max_stale_frames = StaleFrameLimit(cc.buffers);
   o.camera_settings.width = cc.width;
   o.camera_settings.height = cc.height;
   o.camera_settings.pixel_format = cc.pixel_format;

@@ -331,6 +331,47 @@ TEST(Sequencer, ACameraThatOnlyDeliversStaleFramesFaults) {
   ExpectSafe(rig);
 }
 
+// A camera with `queued` buffers that were all filled while the table moved: each fresh frame
+// comes after that many stale ones.
+class QueuedStaleCamera final : public hal::Camera {
+ public:
+  QueuedStaleCamera(std::unique_ptr<hal::Camera> inner, int queued)
+      : inner_(std::move(inner)), queued_(queued) {}
+  std::string Name() const override { return inner_->Name(); }
+  std::vector<hal::Attachment> Attachments() override { return inner_->Attachments(); }
+  Status Configure(const hal::CameraSettings& s) override { return inner_->Configure(s); }
+  Status Start() override { return inner_->Start(); }
+  Status Stop() override { return inner_->Stop(); }
+  Status Capture(hal::CameraFrame& out, Nanos timeout) override {
+    ER_RETURN_IF_ERROR(inner_->Capture(out, timeout));
+    if (n_++ % (queued_ + 1) < queued_) out.exposure_start_ns -= kNsPerSec;
+    return Status::Ok();
+  }
+
+ private:
+  std::unique_ptr<hal::Camera> inner_;
+  int queued_;
+  int n_ = 0;
+};
+
+TEST(Sequencer, TheStaleFrameLimitFollowsTheCamerasBuffers) {
+  SimRig rig;
+  nlohmann::json j = test::SmallSimConfigJson(rig.tmp.path() + "/spool");
+  j["camera"]["buffers"] = 24;
+  rig.Open(j);
+  if (HasFatalFailure()) return;
+  rig.devices.camera = std::make_unique<QueuedStaleCamera>(std::move(rig.devices.camera), 24);
+  std::atomic<bool> abort{false};
+  const SequencerOptions o = SequencerOptions::FromConfig(rig.config);
+  EXPECT_GE(o.max_stale_frames, 25);
+  EXPECT_EQ(SequencerOptions::FromConfig(RigConfig{}).max_stale_frames, 16);  // 4 buffers
+  Sequencer seq(rig.config, rig.devices, rig.clock, *rig.spool, {}, abort, o);
+  const ScanResult r = seq.Run("default");
+  ASSERT_EQ(r.state, ScanState::kDone) << r.reason;
+  EXPECT_EQ(r.frames.colour, 6);
+  EXPECT_EQ(r.discarded_frames, 6 * 24);
+}
+
 TEST(Sequencer, TableWithoutHomeSensorStillScansAndReportsItsStates) {
   SimRig rig;
   nlohmann::json j = test::SmallSimConfigJson(rig.tmp.path() + "/spool");
