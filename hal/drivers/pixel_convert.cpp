@@ -15,14 +15,36 @@ namespace {
 
 std::uint8_t Clamp8(int v) { return static_cast<std::uint8_t>(std::clamp(v, 0, 255)); }
 
-// BT.601 limited range, integer form (the matrix V4L2 documents for YUYV from webcams).
-void YuvToRgb(int y, int u, int v, std::uint8_t* rgb) {
-  const int c = 298 * (y - 16);
+// Y'CbCr to R'G'B' in 8.8 fixed point for one encoding: R = y + rv*v, G = y - gu*u - gv*v,
+// B = y + bu*u, with y and the chroma rescaled from the limited range when it is one.
+struct YuvCoefficients {
+  int y_offset, y_scale, rv, gu, gv, bu;
+};
+
+YuvCoefficients CoefficientsFor(const YuvEncoding& e) {
+  double kr = 0.299, kb = 0.114;  // BT.601
+  if (e.matrix == YuvMatrix::kBt709) kr = 0.2126, kb = 0.0722;
+  if (e.matrix == YuvMatrix::kBt2020) kr = 0.2627, kb = 0.0593;
+  const double kg = 1 - kr - kb;
+  const bool limited = e.range == YuvRange::kLimited;
+  const double ys = limited ? 255.0 / 219.0 : 1.0;
+  const double cs = limited ? 255.0 / 224.0 : 1.0;
+  auto fx = [](double v) { return static_cast<int>(std::lround(v * 256)); };
+  return {limited ? 16 : 0,
+          fx(ys),
+          fx(2 * (1 - kr) * cs),
+          fx(2 * kb * (1 - kb) / kg * cs),
+          fx(2 * kr * (1 - kr) / kg * cs),
+          fx(2 * (1 - kb) * cs)};
+}
+
+void YuvToRgb(const YuvCoefficients& k, int y, int u, int v, std::uint8_t* rgb) {
+  const int c = k.y_scale * (y - k.y_offset);
   const int d = u - 128;
   const int e = v - 128;
-  rgb[0] = Clamp8((c + 409 * e + 128) >> 8);
-  rgb[1] = Clamp8((c - 100 * d - 208 * e + 128) >> 8);
-  rgb[2] = Clamp8((c + 516 * d + 128) >> 8);
+  rgb[0] = Clamp8((c + k.rv * e + 128) >> 8);
+  rgb[1] = Clamp8((c - k.gu * d - k.gv * e + 128) >> 8);
+  rgb[2] = Clamp8((c + k.bu * d + 128) >> 8);
 }
 
 Status CheckSize(const NativeImage& in, int bpp, std::size_t& stride) {
@@ -156,12 +178,13 @@ Status ToRgb24(const NativeImage& in, std::vector<std::uint8_t>& out,
   } else if (in.format == "YUYV") {
     if (in.width % 2 != 0) return {Code::kInvalidArgument, "YUYV: odd width " + std::to_string(w)};
     ER_RETURN_IF_ERROR(CheckSize(in, 2, stride));
+    const YuvCoefficients k = CoefficientsFor(in.yuv);
     for (std::size_t y = 0; y < h; ++y) {
       const std::uint8_t* src = in.bytes.data() + y * stride;
       std::uint8_t* dst = out.data() + y * w * 3;
       for (std::size_t x = 0; x < w; x += 2, src += 4, dst += 6) {
-        YuvToRgb(src[0], src[1], src[3], dst);
-        YuvToRgb(src[2], src[1], src[3], dst + 3);
+        YuvToRgb(k, src[0], src[1], src[3], dst);
+        YuvToRgb(k, src[2], src[1], src[3], dst + 3);
       }
     }
   } else {

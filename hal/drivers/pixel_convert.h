@@ -11,6 +11,15 @@
 
 namespace er::hal {
 
+// How a YUV frame encodes colour: the matrix from R'G'B' to Y'CbCr and whether Y' spans 16..235
+// (chroma 16..240) or the whole 0..255. V4L2 reports both per format (ycbcr_enc, quantization).
+enum class YuvMatrix { kBt601, kBt709, kBt2020 };
+enum class YuvRange { kLimited, kFull };
+struct YuvEncoding {
+  YuvMatrix matrix = YuvMatrix::kBt601;
+  YuvRange range = YuvRange::kLimited;
+};
+
 // A native frame as the device left it.
 struct NativeImage {
   std::span<const std::uint8_t> bytes;  // bytesused for compressed formats
@@ -18,6 +27,7 @@ struct NativeImage {
   int width = 0;
   int height = 0;
   int stride = 0;                       // bytes per row; 0: packed (ignored for MJPG)
+  YuvEncoding yuv;                      // YUYV only
 };
 
 // The formats ToRgb24 can convert, in the order a backend prefers them when the configured

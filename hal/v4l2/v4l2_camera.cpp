@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 #include "common/log.h"
@@ -101,6 +102,47 @@ std::string V4l2Camera::SizesOffered(std::uint32_t fourcc) const {
   return out;
 }
 
+Status V4l2Camera::SetFrameInterval(std::uint32_t fourcc, int width, int height, double exposure_us) {
+  v4l2_streamparm parm{};
+  parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  if (Xioctl(fd_, VIDIOC_G_PARM, &parm) != 0 ||
+      !(parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME)) {
+    L()->info("{}: the driver sets no frame interval; keeping its own", path_);
+    return Status::Ok();
+  }
+  std::vector<Fraction> offered;
+  v4l2_frmivalenum fi{};
+  fi.pixel_format = fourcc;
+  fi.width = static_cast<std::uint32_t>(width);
+  fi.height = static_cast<std::uint32_t>(height);
+  for (fi.index = 0; Xioctl(fd_, VIDIOC_ENUM_FRAMEINTERVALS, &fi) == 0 && fi.index < 64; ++fi.index) {
+    if (fi.type == V4L2_FRMIVAL_TYPE_DISCRETE) {
+      offered.push_back({fi.discrete.numerator, fi.discrete.denominator});
+      continue;
+    }
+    // Stepwise or continuous: the exposure itself (whole microseconds) between the bounds.
+    offered.push_back({fi.stepwise.min.numerator, fi.stepwise.min.denominator});
+    offered.push_back({fi.stepwise.max.numerator, fi.stepwise.max.denominator});
+    const Fraction want{static_cast<std::uint32_t>(std::ceil(exposure_us)), 1000000};
+    if (want.Seconds() > offered[offered.size() - 2].Seconds() && want.Seconds() < offered.back().Seconds())
+      offered.push_back(want);
+    break;
+  }
+  const std::optional<Fraction> chosen = ChooseFrameInterval(exposure_us, offered);
+  if (!chosen) return Status::Ok();
+  parm.parm.capture.timeperframe.numerator = chosen->numerator;
+  parm.parm.capture.timeperframe.denominator = chosen->denominator;
+  if (Status s = Ioctl(VIDIOC_S_PARM, &parm, "VIDIOC_S_PARM"); !s.ok()) {
+    if (strict_controls_) return s;
+    L()->warn("{} (continuing: camera.strict_controls is off)", s.message());
+    return Status::Ok();
+  }
+  L()->debug("{}: frame interval {}/{} s for {} us exposures", path_,
+             parm.parm.capture.timeperframe.numerator, parm.parm.capture.timeperframe.denominator,
+             exposure_us);
+  return Status::Ok();
+}
+
 Nanos V4l2Camera::FrameInterval() const {
   v4l2_streamparm parm{};
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -182,6 +224,8 @@ Status V4l2Camera::Configure(const CameraSettings& settings) {
   if (f.fmt.pix.field != V4L2_FIELD_NONE && f.fmt.pix.field != V4L2_FIELD_ANY)
     return {Code::kUnsupported, "pixel_format: the device delivers interlaced fields only"};
 
+  ER_RETURN_IF_ERROR(SetFrameInterval(fourcc, settings.width, settings.height, settings.exposure_us));
+
   ControlSet controls;
   ER_RETURN_IF_ERROR(QueryControls(controls));
   ControlPlan plan;
@@ -191,6 +235,7 @@ Status V4l2Camera::Configure(const CameraSettings& settings) {
   settings_ = settings;
   fourcc_ = fourcc;
   bytes_per_line_ = static_cast<int>(f.fmt.pix.bytesperline);
+  yuv_ = YuvEncodingOf(f.fmt.pix.colorspace, f.fmt.pix.ycbcr_enc, f.fmt.pix.quantization);
   frame_interval_ns_ = FrameInterval();
   // Without an exposure control the device's own exposure is unknown; a frame interval bounds it.
   timing_exposure_us_ = plan.exposure_us > 0
@@ -309,6 +354,7 @@ Status V4l2Camera::Capture(CameraFrame& out, Nanos timeout) {
       img.width = settings_.width;
       img.height = settings_.height;
       img.stride = bytes_per_line_;
+      img.yuv = yuv_;
       s = ToRgb24(img, out.data, plan_.software_gains);
     }
     Status q = Ioctl(VIDIOC_QBUF, &b, "VIDIOC_QBUF");

@@ -10,6 +10,7 @@
 #include "common/rig_config.h"
 #include "hal/camera.h"
 #include "hal/drivers/frame_sequence.h"
+#include "hal/drivers/pixel_convert.h"
 #include "hal/v4l2/v4l2_controls.h"
 #include "hal/v4l2/v4l2_timing.h"
 
@@ -37,6 +38,9 @@ class V4l2Camera final : public Camera {
   Status QueryControls(ControlSet& out) const;
   Status ApplyControls(const ControlPlan& plan);
   std::string SizesOffered(std::uint32_t fourcc) const;
+  // Asks for the frame interval that holds the exposure (ChooseFrameInterval), when the driver
+  // lets the interval be set.
+  Status SetFrameInterval(std::uint32_t fourcc, int width, int height, double exposure_us);
   Nanos FrameInterval() const;
   void ReleaseBuffers();
 
@@ -50,6 +54,7 @@ class V4l2Camera final : public Camera {
   bool streaming_ = false;
   std::uint32_t fourcc_ = 0;
   int bytes_per_line_ = 0;
+  YuvEncoding yuv_;                  // from the negotiated format (YUYV)
   Nanos frame_interval_ns_ = 0;
   double timing_exposure_us_ = 0;  // what ExposureStartNs subtracts from an end-of-frame stamp
   ControlPlan plan_;

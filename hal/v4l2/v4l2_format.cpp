@@ -73,4 +73,22 @@ Status CheckNegotiatedSize(int want_w, int want_h, int got_w, int got_h,
               (sizes_offered.empty() ? std::string() : " (sizes offered: " + sizes_offered + ")")};
 }
 
+YuvEncoding YuvEncodingOf(std::uint32_t colorspace, std::uint32_t ycbcr_enc,
+                          std::uint32_t quantization) {
+  if (ycbcr_enc == V4L2_YCBCR_ENC_DEFAULT) ycbcr_enc = V4L2_MAP_YCBCR_ENC_DEFAULT(colorspace);
+  if (quantization == V4L2_QUANTIZATION_DEFAULT)
+    quantization = V4L2_MAP_QUANTIZATION_DEFAULT(false, colorspace, ycbcr_enc);
+  YuvEncoding e;
+  switch (ycbcr_enc) {
+    case V4L2_YCBCR_ENC_709:
+    case V4L2_YCBCR_ENC_XV709:
+    case V4L2_YCBCR_ENC_SMPTE240M: e.matrix = YuvMatrix::kBt709; break;
+    case V4L2_YCBCR_ENC_BT2020:
+    case V4L2_YCBCR_ENC_BT2020_CONST_LUM: e.matrix = YuvMatrix::kBt2020; break;
+    default: e.matrix = YuvMatrix::kBt601; break;
+  }
+  e.range = quantization == V4L2_QUANTIZATION_FULL_RANGE ? YuvRange::kFull : YuvRange::kLimited;
+  return e;
+}
+
 }  // namespace er::hal::v4l2

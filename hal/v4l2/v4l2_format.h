@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "hal/drivers/pixel_convert.h"
 
 namespace er::hal::v4l2 {
 
@@ -23,5 +24,13 @@ Status ChooseFormat(const std::string& configured, const std::vector<std::uint32
 // What S_FMT gave back must be the configured size; the message names width/height.
 Status CheckNegotiatedSize(int want_w, int want_h, int got_w, int got_h,
                            const std::string& sizes_offered);
+
+// The YUV encoding of a format from v4l2_pix_format's colorspace, ycbcr_enc and quantization,
+// with the kernel's defaults where a field is DEFAULT (V4L2_MAP_YCBCR_ENC_DEFAULT,
+// V4L2_MAP_QUANTIZATION_DEFAULT): BT.601 limited for most webcams, full range for the JPEG
+// colorspace, BT.709 for REC709. Encodings the converter lacks (XV601, SMPTE240M) map to the
+// nearest matrix.
+YuvEncoding YuvEncodingOf(std::uint32_t colorspace, std::uint32_t ycbcr_enc,
+                          std::uint32_t quantization);
 
 }  // namespace er::hal::v4l2

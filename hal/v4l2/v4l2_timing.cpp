@@ -19,4 +19,16 @@ Nanos ExposureStartNs(const BufferTime& t, double exposure_us, Nanos frame_inter
   return end - exposure - std::max<Nanos>(0, frame_interval_ns);
 }
 
+std::optional<Fraction> ChooseFrameInterval(double exposure_us,
+                                            const std::vector<Fraction>& offered) {
+  std::optional<Fraction> best, longest;
+  const double exposure_s = exposure_us * 1e-6;
+  for (const Fraction& f : offered) {
+    if (f.numerator == 0 || f.denominator == 0) continue;
+    if (!longest || f.Seconds() > longest->Seconds()) longest = f;
+    if (f.Seconds() >= exposure_s && (!best || f.Seconds() < best->Seconds())) best = f;
+  }
+  return best ? best : longest;
+}
+
 }  // namespace er::hal::v4l2

@@ -1,6 +1,8 @@
 #pragma once
 // Buffer timestamps, without a device (sequence numbers: hal/drivers/frame_sequence.h).
 #include <cstdint>
+#include <optional>
+#include <vector>
 
 #include "common/clock.h"
 
@@ -22,5 +24,18 @@ struct BufferTime {
 // `exact` says whether it came straight from an SOE timestamp.
 Nanos ExposureStartNs(const BufferTime& t, double exposure_us, Nanos frame_interval_ns,
                       bool* exact = nullptr);
+
+// A frame interval as V4L2 gives it (v4l2_fract): numerator / denominator seconds.
+struct Fraction {
+  std::uint32_t numerator = 0;
+  std::uint32_t denominator = 1;
+  double Seconds() const { return denominator ? static_cast<double>(numerator) / denominator : 0; }
+};
+
+// The frame interval to set (VIDIOC_S_PARM) among those the device offers
+// (VIDIOC_ENUM_FRAMEINTERVALS): the shortest that still holds the whole exposure, as a driver
+// left at its default may run a faster rate that cuts the exposure short or a slower one that
+// makes every stop wait; the longest when none holds it. nullopt when the device lists none.
+std::optional<Fraction> ChooseFrameInterval(double exposure_us, const std::vector<Fraction>& offered);
 
 }  // namespace er::hal::v4l2

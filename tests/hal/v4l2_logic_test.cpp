@@ -47,6 +47,40 @@ TEST(V4l2Format, NothingConvertibleNamesTheFieldAndWhatIsOffered) {
   EXPECT_EQ(ChooseFormat("RGB24", {}, f).code(), Code::kUnsupported);
 }
 
+TEST(V4l2Format, YuvEncodingComesFromTheFormatAndItsDefaults) {
+  // A UVC webcam: sRGB colorspace, DEFAULT encoding and quantization -> BT.601 limited.
+  YuvEncoding e = YuvEncodingOf(V4L2_COLORSPACE_SRGB, V4L2_YCBCR_ENC_DEFAULT, V4L2_QUANTIZATION_DEFAULT);
+  EXPECT_EQ(e.matrix, YuvMatrix::kBt601);
+  EXPECT_EQ(e.range, YuvRange::kLimited);
+  // JPEG colorspace (full-range 601), as MJPG-derived YUYV is tagged.
+  e = YuvEncodingOf(V4L2_COLORSPACE_JPEG, V4L2_YCBCR_ENC_DEFAULT, V4L2_QUANTIZATION_DEFAULT);
+  EXPECT_EQ(e.matrix, YuvMatrix::kBt601);
+  EXPECT_EQ(e.range, YuvRange::kFull);
+  // REC709 by default, and explicit fields win over the colorspace's defaults.
+  e = YuvEncodingOf(V4L2_COLORSPACE_REC709, V4L2_YCBCR_ENC_DEFAULT, V4L2_QUANTIZATION_DEFAULT);
+  EXPECT_EQ(e.matrix, YuvMatrix::kBt709);
+  EXPECT_EQ(e.range, YuvRange::kLimited);
+  e = YuvEncodingOf(V4L2_COLORSPACE_SRGB, V4L2_YCBCR_ENC_709, V4L2_QUANTIZATION_FULL_RANGE);
+  EXPECT_EQ(e.matrix, YuvMatrix::kBt709);
+  EXPECT_EQ(e.range, YuvRange::kFull);
+  e = YuvEncodingOf(V4L2_COLORSPACE_BT2020, V4L2_YCBCR_ENC_DEFAULT, V4L2_QUANTIZATION_DEFAULT);
+  EXPECT_EQ(e.matrix, YuvMatrix::kBt2020);
+}
+
+TEST(V4l2Timing, TheFrameIntervalIsTheShortestThatHoldsTheExposure) {
+  const std::vector<Fraction> uvc = {{1, 30}, {1, 15}, {1, 5}};
+  auto pick = [&](double exposure_us) {
+    const std::optional<Fraction> f = ChooseFrameInterval(exposure_us, uvc);
+    return f ? f->Seconds() : -1.0;
+  };
+  EXPECT_DOUBLE_EQ(pick(8000), 1.0 / 30);
+  EXPECT_DOUBLE_EQ(pick(1e6 / 30), 1.0 / 30);
+  EXPECT_DOUBLE_EQ(pick(50000), 1.0 / 15);
+  EXPECT_DOUBLE_EQ(pick(300000), 1.0 / 5);  // none holds it: the longest
+  EXPECT_FALSE(ChooseFrameInterval(8000, {}).has_value());
+  EXPECT_FALSE(ChooseFrameInterval(8000, {{0, 1}}).has_value());
+}
+
 TEST(V4l2Format, AnAdjustedSizeIsAnErrorNamingWidthAndHeight) {
   EXPECT_TRUE(CheckNegotiatedSize(640, 480, 640, 480, "").ok());
   Status s = CheckNegotiatedSize(1000, 700, 960, 720, "640x480, 960x720");
