@@ -293,7 +293,8 @@ int main(int argc, char** argv) {
                "open every configured device, check the camera's format and size and the "
                "spool's room for the scan (--scan's profile, else default); one line per check; "
                "exit 0 all ok, 1 a check failed, 2 bad config");
-  app.add_option("--host", args.host, "host to stream to (overrides uplink.host)");
+  app.add_option("--host", args.host,
+                 "host to stream to (overrides uplink.host; the port goes in --port)");
   app.add_option("--port", args.port, "TCP port of the host (overrides uplink.port)")
       ->check(CLI::Range(1, 65535));
   app.add_option("--spool", args.spool, "spool folder (overrides uplink.spool_dir)");

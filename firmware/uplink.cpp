@@ -47,6 +47,12 @@ UplinkOptions UplinkOptions::FromConfig(const UplinkConfig& c) {
 
 Status UplinkOptions::Check() const {
   if (host.empty()) return {Code::kInvalidArgument, "uplink.host: empty"};
+  // One colon is HOST:PORT, which would resolve as a name and fail for ever; two or more is an
+  // IPv6 address ("::1"), which asio takes bare.
+  if (std::count(host.begin(), host.end(), ':') == 1 || host.find_first_of("[]/ ") != std::string::npos)
+    return {Code::kInvalidArgument, "uplink.host: \"" + host +
+                                        "\" is not a host name or address (give the port on its "
+                                        "own: uplink.port, rigd --port)"};
   if (port < 1 || port > 65535)
     return {Code::kInvalidArgument, "uplink.port: expected 1..65535, got " + std::to_string(port)};
   if (window < 1) return {Code::kInvalidArgument, "uplink.window: expected >= 1"};

@@ -197,6 +197,18 @@ TEST(Uplink, OptionsCheckNamesTheField) {
   o.port = 7700;
   o.window = 0;
   EXPECT_NE(o.Check().message().find("uplink.window"), std::string::npos);
+  o.window = 16;
+  // HOST:PORT in the host would resolve as a name and retry for ever.
+  for (const char* bad : {"rig-host:7700", "127.0.0.1:7700", "[::1]", "[::1]:7700", "a b"}) {
+    o.host = bad;
+    const Status s = o.Check();
+    EXPECT_EQ(s.code(), Code::kInvalidArgument) << bad;
+    EXPECT_NE(s.message().find("uplink.port"), std::string::npos) << s.message();
+  }
+  for (const char* good : {"127.0.0.1", "::1", "fe80::1", "workstation.local"}) {
+    o.host = good;
+    EXPECT_TRUE(o.Check().ok()) << good;
+  }
   UplinkConfig c;
   c.window = 5;
   c.ack_timeout_ms = 123;
