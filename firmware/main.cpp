@@ -87,6 +87,22 @@ int Run(const Args& args, const sigset_t& signals) {
     std::cerr << "rigd: " << s.message() << "\n";
     return kExitBadConfig;
   }
+  s = er::hal::CheckBackendsBuilt(config);
+  if (!s.ok()) {
+    std::cerr << "rigd: " << args.config << ": " << s.message() << "\n";
+    return kExitBadConfig;
+  }
+  if (args.clock == "virtual") {
+    const std::vector<std::string> real = er::hal::RealDevices(config);
+    if (!real.empty()) {
+      std::string list;
+      for (const std::string& d : real) list += (list.empty() ? "" : ", ") + d;
+      std::cerr << "rigd: --clock virtual runs only a wholly simulated rig (time jumps forward, "
+                   "so step pulses would go out back to back); "
+                << args.config << " has real devices: " << list << "\n";
+      return kExitBadConfig;
+    }
+  }
   if (!args.host.empty()) config.uplink.host = args.host;
   if (args.port != 0) config.uplink.port = args.port;
   if (!args.spool.empty()) config.uplink.spool_dir = args.spool;

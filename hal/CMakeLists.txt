@@ -77,3 +77,18 @@ if(LIBCAMERA_FOUND)
   target_link_libraries(er_hal PRIVATE er_hal_libcamera)
   target_compile_definitions(er_hal PRIVATE ER_HAVE_LIBCAMERA=1)
 endif()
+
+# A board built without an optional library lacks its backend; rigd --check-config then refuses a
+# rig-config that names it (hal::CheckBackendsBuilt). Said here too, before anyone installs it.
+set(ER_MISSING_BACKENDS "")
+if(NOT LIBCAMERA_FOUND)
+  list(APPEND ER_MISSING_BACKENDS "the libcamera camera (libcamera-dev)")
+endif()
+if(NOT JPEG_FOUND)
+  list(APPEND ER_MISSING_BACKENDS "MJPG decoding (libjpeg-dev)")
+endif()
+if(ER_MISSING_BACKENDS)
+  list(JOIN ER_MISSING_BACKENDS ", " ER_MISSING_TEXT)
+  message(WARNING "This build has no ${ER_MISSING_TEXT}: a rig-config that needs them fails "
+                  "rigd --check-config. Install the packages and configure again (docs/board.md).")
+endif()

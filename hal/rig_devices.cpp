@@ -6,6 +6,7 @@
 #include "hal/drivers/gpio_button.h"
 #include "hal/drivers/gpio_light.h"
 #include "hal/drivers/line_laser_scanner.h"
+#include "hal/drivers/pixel_convert.h"
 #include "hal/drivers/stepper_turntable.h"
 #include "hal/gpiod/gpiod_line.h"
 #include "hal/grbl/grbl_turntable.h"
@@ -257,6 +258,42 @@ Status Open(Context& c) {
 }
 
 }  // namespace
+
+std::vector<std::string> RealDevices(const RigConfig& config) {
+  std::vector<std::string> real;
+  for (const auto& [key, line] : config.lines)
+    if (line.backend != "sim") real.push_back("$.lines." + key + " (" + line.backend + ")");
+  const TurntableConfig& t = config.turntable;
+  if (t.backend != "stepper" && !(t.backend == "grbl" && sim::IsGrblSimSpec(t.port)))
+    real.push_back("$.turntable (" + t.backend + " on " + t.port + ")");
+  if (config.camera.backend != "sim")
+    real.push_back("$.camera (" + config.camera.backend + ")");
+  // "line-laser" is real exactly when its camera and lines are, which are listed above.
+  if (config.range_scanner.backend != "sim" && config.range_scanner.backend != "line-laser")
+    real.push_back("$.range_scanner (" + config.range_scanner.backend + ")");
+  return real;
+}
+
+BuiltBackends ThisBuild() {
+  BuiltBackends b;
+#ifdef ER_HAVE_LIBCAMERA
+  b.libcamera = true;
+#endif
+  b.mjpg_decoding = CanConvert("MJPG");
+  return b;
+}
+
+Status CheckBackendsBuilt(const RigConfig& config, const BuiltBackends& built) {
+  const CameraConfig& cam = config.camera;
+  if (cam.backend == "libcamera" && !built.libcamera)
+    return {Code::kUnsupported, "$.camera.backend: libcamera is not in this build (install "
+                                "libcamera-dev and configure the build again)"};
+  if ((cam.backend == "v4l2" || cam.backend == "libcamera") && cam.pixel_format == "MJPG" &&
+      !built.mjpg_decoding)
+    return {Code::kUnsupported, "$.camera.pixel_format: MJPG decoding is not in this build "
+                                "(install libjpeg-dev and configure the build again)"};
+  return Status::Ok();
+}
 
 std::vector<Device*> RigDevices::AttachmentSources() {
   std::vector<Device*> sources;

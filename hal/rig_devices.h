@@ -37,6 +37,22 @@ struct RigDevices {
   std::vector<Device*> AttachmentSources();
 };
 
+// The devices of the config that are not simulated, each as "$.key (backend)"; empty when the
+// whole rig is simulated. A virtual clock suits only the latter: it sleeps by jumping time
+// forward, so real step pulses would go out back to back.
+std::vector<std::string> RealDevices(const RigConfig& config);
+
+// What this build has of the backends that depend on optional libraries.
+struct BuiltBackends {
+  bool libcamera = false;     // the libcamera camera (libcamera-dev)
+  bool mjpg_decoding = false; // MJPG frames (libjpeg-dev)
+};
+BuiltBackends ThisBuild();
+// kUnsupported, naming the config key and the package to build with, when the config names a
+// backend or format `built` lacks; checked before anything opens, so a board built without a
+// library its rig needs says so at --check-config rather than at the first scan.
+Status CheckBackendsBuilt(const RigConfig& config, const BuiltBackends& built = ThisBuild());
+
 // Opens every configured device. Fails with the first device that cannot be opened, naming it
 // and the config key it came from.
 Status OpenRigDevices(const RigConfig& config, Clock& clock, RigDevices& out);

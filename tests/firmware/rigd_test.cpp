@@ -112,6 +112,27 @@ TEST_F(Rigd, CheckConfigValidatesOnlyAndNamesTheBadField) {
   EXPECT_FALSE(fs::exists(SpoolDir()));
 }
 
+TEST_F(Rigd, AVirtualClockIsRefusedWithRealDevices) {
+  // The Pi's config names gpiod lines and a V4L2 camera: time jumping forward would send the
+  // step pulses back to back. Refused before anything opens.
+  Result r = RunRigd({"--config", ER_SOURCE_DIR "/rig-config/pi-stepper.json", "--clock", "virtual",
+                      "--scan", "default", "--spool", SpoolDir()},
+                     tmp_.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("$.lines.step (gpiod)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(SpoolDir()));
+  const std::string sim = WriteConfig(test::SmallSimConfigJson(SpoolDir()));
+  EXPECT_EQ(RunRigd({"--config", sim, "--clock", "virtual", "--check-config"}, tmp_.path()).code, 0);
+}
+
+TEST_F(Rigd, AHostWithAPortIsABadArgument) {
+  const std::string cfg = WriteConfig(test::SmallSimConfigJson(SpoolDir()));
+  Result r = RunRigd({"--config", cfg, "--host", "127.0.0.1:7700", "--check-config"}, tmp_.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--port"), std::string::npos) << r.output;
+  EXPECT_EQ(RunRigd({"--config", cfg, "--host", "::1", "--check-config"}, tmp_.path()).code, 0);
+}
+
 TEST_F(Rigd, ScanOnVirtualClockStreamsEveryMessageOnce) {
   TestHost host({});
   const std::string cfg = WriteConfig(test::SmallSimConfigJson(SpoolDir()));

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hal/drivers/pixel_convert.h"
 #include "hal/sim/sim_world.h"
 
 namespace er::hal {
@@ -110,6 +111,53 @@ TEST(RigDevices, SimLinesMustNotShareAnOffset) {
   Status s = OpenRigDevices(config, clock, d);
   EXPECT_EQ(s.code(), Code::kInvalidArgument);
   EXPECT_NE(s.message().find("$.lines.led"), std::string::npos) << s.message();
+}
+
+RigConfig Load(const std::string& name) {
+  RigConfig c;
+  Status s = LoadRigConfig(std::string(ER_SOURCE_DIR "/rig-config/") + name, c);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return c;
+}
+
+TEST(RigDevices, RealDevicesListsWhatIsNotSimulated) {
+  EXPECT_TRUE(RealDevices(SimConfig()).empty());
+  const std::vector<std::string> pi = RealDevices(Load("pi-stepper.json"));
+  auto has = [](const std::vector<std::string>& v, const std::string& part) {
+    for (const std::string& d : v)
+      if (d.find(part) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(has(pi, "$.lines.step (gpiod)"));
+  EXPECT_TRUE(has(pi, "$.camera (v4l2)"));
+  RigConfig grbl = Load("grbl.json");
+  EXPECT_TRUE(has(RealDevices(grbl), "$.turntable (grbl on /dev/ttyUSB0)"));
+  // The GRBL simulator behind a pseudo-terminal, on simulated lines and camera: all simulated.
+  grbl.turntable.port = "sim:grbl";
+  for (auto& [key, line] : grbl.lines) line.backend = "sim";
+  grbl.camera.backend = "sim";
+  EXPECT_TRUE(RealDevices(grbl).empty());
+}
+
+TEST(RigDevices, ABackendTheBuildLacksIsABadConfig) {
+  RigConfig c = Load("pi-stepper.json");
+  BuiltBackends none;
+  EXPECT_TRUE(CheckBackendsBuilt(c, none).ok()) << "v4l2 RGB24 needs no optional library";
+  c.camera.backend = "libcamera";
+  Status s = CheckBackendsBuilt(c, none);
+  EXPECT_EQ(s.code(), Code::kUnsupported);
+  EXPECT_NE(s.message().find("$.camera.backend"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("libcamera-dev"), std::string::npos) << s.message();
+  BuiltBackends libcamera_only;
+  libcamera_only.libcamera = true;
+  EXPECT_TRUE(CheckBackendsBuilt(c, libcamera_only).ok());
+  c.camera.backend = "v4l2";
+  c.camera.pixel_format = "MJPG";
+  s = CheckBackendsBuilt(c, libcamera_only);
+  EXPECT_EQ(s.code(), Code::kUnsupported);
+  EXPECT_NE(s.message().find("libjpeg-dev"), std::string::npos) << s.message();
+  // This build: what CMake found.
+  EXPECT_EQ(ThisBuild().mjpg_decoding, CanConvert("MJPG"));
 }
 
 }  // namespace
