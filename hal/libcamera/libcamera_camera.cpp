@@ -199,7 +199,8 @@ Status LibcameraCamera::Configure(const CameraSettings& settings) {
   ER_RETURN_IF_ERROR(ChooseFormat(settings.pixel_format, format));
   if (!CanConvert(format.native))
     return {Code::kUnsupported, "pixel_format: " + settings.pixel_format + " cannot be converted in this build"};
-  const lc::StreamRoles roles{lc::StreamRole::StillCapture};
+  // A vector: libcamera 0.0.x takes StreamRoles (a vector), 0.4 and later a Span of roles.
+  const std::vector<lc::StreamRole> roles{lc::StreamRole::StillCapture};
   d.config = d.camera->generateConfiguration(roles);
   if (!d.config || d.config->empty())
     return {Code::kUnsupported, "pixel_format: the camera has no still-capture stream"};
