@@ -20,12 +20,19 @@ if(ER_WITH_SIM_RENDERER)
   target_compile_definitions(er_hal_sim PRIVATE ER_HAVE_EMBREE=1)
 endif()
 
-# Real backends: GPIO lines over libgpiod 1.6 (C++ bindings), serial ports over libserial, and the
+# Real backends: GPIO lines over libgpiod's C++ bindings, serial ports over libserial, and the
 # GRBL motion-board table over any hal::SerialPort (Debian: libgpiod-dev, libserial-dev).
+# libgpiod 1.6 (Debian 12) and 2 (Debian 13) have different C++ APIs: one adapter each, the one
+# for the version pkg-config finds.
 pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
 pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
-file(GLOB ER_HAL_GPIOD_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpiod/*.cpp)
-add_library(er_hal_gpiod ${ER_HAL_GPIOD_SRC})
+if(GPIODCXX_VERSION VERSION_GREATER_EQUAL 2)
+  set(ER_GPIOD_LINE gpiod/gpiod2_line.cpp)
+else()
+  set(ER_GPIOD_LINE gpiod/gpiod_line.cpp)
+endif()
+message(STATUS "GPIO lines: libgpiod ${GPIODCXX_VERSION} (${ER_GPIOD_LINE})")
+add_library(er_hal_gpiod gpiod/gpiod_request.cpp ${ER_GPIOD_LINE})
 target_link_libraries(er_hal_gpiod PUBLIC er_common PkgConfig::GPIODCXX)
 file(GLOB ER_HAL_SERIAL_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serial/*.cpp)
 add_library(er_hal_serial ${ER_HAL_SERIAL_SRC})

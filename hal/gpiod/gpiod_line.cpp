@@ -44,7 +44,9 @@ Status FindLine(const LineConfig& config, ::gpiod::line& out) {
       out = ::gpiod::find_line(config.line_name);
     } else {
       const gpiod_backend::ChipLocation loc = gpiod_backend::ResolveChip(config.chip);
-      ::gpiod::chip chip(loc.device, loc.how);
+      ::gpiod::chip chip(loc.device, loc.how == gpiod_backend::ChipLookup::kPath
+                                         ? ::gpiod::chip::OPEN_BY_PATH
+                                         : ::gpiod::chip::OPEN_BY_LABEL);
       if (!config.line_name.empty()) {
         out = chip.find_line(config.line_name);
       } else if (config.offset >= static_cast<int>(chip.num_lines())) {
@@ -120,10 +122,23 @@ class GpiodInput final : public DigitalInput {
   HeldLine held_;
 };
 
+::gpiod::line_request ToRequest(const gpiod_backend::LineRequestSpec& spec) {
+  using gpiod_backend::LineBias;
+  ::gpiod::line_request req;
+  req.consumer = spec.consumer;
+  req.request_type = spec.output ? ::gpiod::line_request::DIRECTION_OUTPUT
+                                 : ::gpiod::line_request::EVENT_BOTH_EDGES;
+  if (spec.active_low) req.flags |= ::gpiod::line_request::FLAG_ACTIVE_LOW;
+  if (spec.bias == LineBias::kPullUp) req.flags |= ::gpiod::line_request::FLAG_BIAS_PULL_UP;
+  if (spec.bias == LineBias::kPullDown) req.flags |= ::gpiod::line_request::FLAG_BIAS_PULL_DOWN;
+  if (spec.bias == LineBias::kDisabled) req.flags |= ::gpiod::line_request::FLAG_BIAS_DISABLE;
+  return req;
+}
+
 Status Request(const LineConfig& config, ::gpiod::line& line) {
   ER_RETURN_IF_ERROR(FindLine(config, line));
   return Guard(DescribeLine(config) + " request", [&] {
-    line.request(gpiod_backend::MakeLineRequest(config, kConsumer), 0);
+    line.request(ToRequest(gpiod_backend::MakeLineRequest(config, kConsumer)), 0);
     return Status::Ok();
   });
 }

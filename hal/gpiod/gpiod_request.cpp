@@ -14,25 +14,22 @@ bool AllDigits(const std::string& s) {
 }  // namespace
 
 ChipLocation ResolveChip(const std::string& chip) {
-  if (!chip.empty() && chip.front() == '/') return {chip, ::gpiod::chip::OPEN_BY_PATH};
-  if (AllDigits(chip)) return {"/dev/gpiochip" + chip, ::gpiod::chip::OPEN_BY_PATH};
+  if (!chip.empty() && chip.front() == '/') return {chip, ChipLookup::kPath};
+  if (AllDigits(chip)) return {"/dev/gpiochip" + chip, ChipLookup::kPath};
   if (chip.rfind("gpiochip", 0) == 0 && AllDigits(chip.substr(8)))
-    return {"/dev/" + chip, ::gpiod::chip::OPEN_BY_PATH};
-  return {chip, ::gpiod::chip::OPEN_BY_LABEL};
+    return {"/dev/" + chip, ChipLookup::kPath};
+  return {chip, ChipLookup::kLabel};
 }
 
-::gpiod::line_request MakeLineRequest(const LineConfig& config, const std::string& consumer) {
-  ::gpiod::line_request req;
+LineRequestSpec MakeLineRequest(const LineConfig& config, const std::string& consumer) {
+  LineRequestSpec req;
   req.consumer = consumer;
-  const bool output = config.direction == "output";
-  req.request_type = output ? ::gpiod::line_request::DIRECTION_OUTPUT
-                            : ::gpiod::line_request::EVENT_BOTH_EDGES;
-  if (config.active_low) req.flags |= ::gpiod::line_request::FLAG_ACTIVE_LOW;
-  // Bias is for inputs; the kernel rejects it on outputs that are not open-drain/source.
-  if (!output) {
-    if (config.bias == "pull-up") req.flags |= ::gpiod::line_request::FLAG_BIAS_PULL_UP;
-    if (config.bias == "pull-down") req.flags |= ::gpiod::line_request::FLAG_BIAS_PULL_DOWN;
-    if (config.bias == "disable") req.flags |= ::gpiod::line_request::FLAG_BIAS_DISABLE;
+  req.output = config.direction == "output";
+  req.active_low = config.active_low;
+  if (!req.output) {
+    if (config.bias == "pull-up") req.bias = LineBias::kPullUp;
+    if (config.bias == "pull-down") req.bias = LineBias::kPullDown;
+    if (config.bias == "disable") req.bias = LineBias::kDisabled;
   }
   return req;
 }

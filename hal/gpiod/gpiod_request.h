@@ -1,21 +1,21 @@
 #pragma once
-// The pure half of the libgpiod 1.6 adapter: how a LineConfig becomes a line request, where a
-// chip name points, and which clock an edge timestamp came from. Kept apart from the line
-// classes so it can be tested on machines with no GPIO chip (CI); a libgpiod 2 backend would
-// sit beside this folder with its own mapping.
+// The pure half of the libgpiod adapters (libgpiod 1.6 in gpiod_line.cpp, libgpiod 2 in
+// gpiod2_line.cpp): how a LineConfig becomes a line request, where a chip name points, and which
+// clock an edge timestamp came from. No libgpiod types here, so this is tested on machines with no
+// GPIO chip (CI) and built the same against either library.
 #include <string>
-
-#include <gpiod.hpp>
 
 #include "common/clock.h"
 #include "common/rig_config.h"
 
 namespace er::hal::gpiod_backend {
 
-// What the bindings' chip constructor takes: a device string and how to look it up.
+// How to find a chip: by its device node, or by its label (libgpiod 2 opens paths only; its
+// adapter looks the label up among /dev/gpiochip*).
+enum class ChipLookup { kPath, kLabel };
 struct ChipLocation {
   std::string device;  // "/dev/gpiochip0" or a chip label
-  int how = ::gpiod::chip::OPEN_BY_PATH;
+  ChipLookup how = ChipLookup::kPath;
   bool operator==(const ChipLocation&) const = default;
 };
 
@@ -23,9 +23,16 @@ struct ChipLocation {
 // (e.g. "pinctrl-bcm2711"), which is how Raspberry Pi docs name the header's chip.
 ChipLocation ResolveChip(const std::string& chip);
 
-// Direction or edge detection, active-low and bias flags, and our consumer name, from a line's
-// config. Inputs always request both edges: the drivers want events.
-::gpiod::line_request MakeLineRequest(const LineConfig& config, const std::string& consumer);
+enum class LineBias { kAsIs, kPullUp, kPullDown, kDisabled };
+
+// A line request in the terms both libraries share.
+struct LineRequestSpec {
+  std::string consumer;
+  bool output = true;               // else an input with both-edge events (the drivers want events)
+  bool active_low = false;
+  LineBias bias = LineBias::kAsIs;  // inputs only: the kernel rejects bias on push-pull outputs
+};
+LineRequestSpec MakeLineRequest(const LineConfig& config, const std::string& consumer);
 
 // Kernels before 5.7 stamp line events with CLOCK_REALTIME, later ones with CLOCK_MONOTONIC;
 // returns the stamp on CLOCK_MONOTONIC either way, by the clock it lies closer to.

@@ -1,4 +1,4 @@
-// The libgpiod adapter. The mapping from rig-config to line requests is tested everywhere; the
+// The libgpiod adapter (1.6 or 2, whichever the build found). The mapping from rig-config to line requests is tested everywhere; the
 // lines themselves need a GPIO chip, which this machine and CI lack, so those tests skip unless
 // ER_GPIOD_TEST_CHIP (e.g. a gpio-sim or gpio-mockup chip) and ER_GPIOD_TEST_LINE are set.
 #include "hal/gpiod/gpiod_line.h"
@@ -25,41 +25,43 @@ LineConfig Line(const std::string& direction) {
 }
 
 TEST(GpiodRequest, ChipNamesResolveToNodesOrLabels) {
-  EXPECT_EQ(ResolveChip("gpiochip0"), (ChipLocation{"/dev/gpiochip0", ::gpiod::chip::OPEN_BY_PATH}));
-  EXPECT_EQ(ResolveChip("/dev/gpiochip4"), (ChipLocation{"/dev/gpiochip4", ::gpiod::chip::OPEN_BY_PATH}));
-  EXPECT_EQ(ResolveChip("2"), (ChipLocation{"/dev/gpiochip2", ::gpiod::chip::OPEN_BY_PATH}));
+  EXPECT_EQ(ResolveChip("gpiochip0"), (ChipLocation{"/dev/gpiochip0", ChipLookup::kPath}));
+  EXPECT_EQ(ResolveChip("/dev/gpiochip4"), (ChipLocation{"/dev/gpiochip4", ChipLookup::kPath}));
+  EXPECT_EQ(ResolveChip("2"), (ChipLocation{"/dev/gpiochip2", ChipLookup::kPath}));
   EXPECT_EQ(ResolveChip("pinctrl-bcm2711"),
-            (ChipLocation{"pinctrl-bcm2711", ::gpiod::chip::OPEN_BY_LABEL}));
-  EXPECT_EQ(ResolveChip("gpiochipX"), (ChipLocation{"gpiochipX", ::gpiod::chip::OPEN_BY_LABEL}));
+            (ChipLocation{"pinctrl-bcm2711", ChipLookup::kLabel}));
+  EXPECT_EQ(ResolveChip("gpiochipX"), (ChipLocation{"gpiochipX", ChipLookup::kLabel}));
 }
 
 TEST(GpiodRequest, OutputsMapDirectionAndActiveLow) {
   LineConfig l = Line("output");
-  ::gpiod::line_request r = MakeLineRequest(l, "eigenrig");
+  LineRequestSpec r = MakeLineRequest(l, "eigenrig");
   EXPECT_EQ(r.consumer, "eigenrig");
-  EXPECT_EQ(r.request_type, ::gpiod::line_request::DIRECTION_OUTPUT);
-  EXPECT_TRUE(r.flags.none());
+  EXPECT_TRUE(r.output);
+  EXPECT_FALSE(r.active_low);
+  EXPECT_EQ(r.bias, LineBias::kAsIs);
   l.active_low = true;
   l.bias = "pull-up";  // meaningless on a push-pull output: not requested (the kernel refuses it)
   r = MakeLineRequest(l, "eigenrig");
-  EXPECT_EQ(r.flags, ::gpiod::line_request::FLAG_ACTIVE_LOW);
+  EXPECT_TRUE(r.active_low);
+  EXPECT_EQ(r.bias, LineBias::kAsIs);
 }
 
 TEST(GpiodRequest, InputsRequestBothEdgesAndBias) {
   LineConfig l = Line("input");
-  ::gpiod::line_request r = MakeLineRequest(l, "eigenrig");
-  EXPECT_EQ(r.request_type, ::gpiod::line_request::EVENT_BOTH_EDGES);
-  EXPECT_TRUE(r.flags.none());
-  const std::pair<const char*, std::bitset<32>> cases[] = {
-      {"pull-up", ::gpiod::line_request::FLAG_BIAS_PULL_UP},
-      {"pull-down", ::gpiod::line_request::FLAG_BIAS_PULL_DOWN},
-      {"disable", ::gpiod::line_request::FLAG_BIAS_DISABLE},
-      {"as-is", std::bitset<32>()}};
-  for (const auto& [bias, flag] : cases) {
+  LineRequestSpec r = MakeLineRequest(l, "eigenrig");
+  EXPECT_FALSE(r.output);
+  EXPECT_FALSE(r.active_low);
+  const std::pair<const char*, LineBias> cases[] = {{"pull-up", LineBias::kPullUp},
+                                                    {"pull-down", LineBias::kPullDown},
+                                                    {"disable", LineBias::kDisabled},
+                                                    {"as-is", LineBias::kAsIs}};
+  for (const auto& [bias, want] : cases) {
     l.bias = bias;
     l.active_low = true;
     r = MakeLineRequest(l, "eigenrig");
-    EXPECT_EQ(r.flags, flag | ::gpiod::line_request::FLAG_ACTIVE_LOW) << bias;
+    EXPECT_EQ(r.bias, want) << bias;
+    EXPECT_TRUE(r.active_low) << bias;
   }
 }
 
