@@ -9,7 +9,13 @@ function(er_test_area area)
   target_compile_definitions(test_${area} PRIVATE
     ER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ER_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     ER_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
-  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    # The tests start rigd themselves: behind the same emulator (tests/firmware/test_util.h).
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "|" emulator)
+    target_compile_definitions(test_${area} PRIVATE ER_TEST_EMULATOR="${emulator}")
+  endif()
+  # Under emulation discovery runs each binary through qemu: more time.
+  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${area})
 endfunction()
 
 er_test_area(common er_common)

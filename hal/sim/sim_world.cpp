@@ -30,7 +30,12 @@ SimWorld::SimWorld(const RigConfig& cfg, Clock& clk)
       continue;
     chip.InitInput(line.offset, line.active_low);
   }
-  // The scheduled presses, queued ahead on the chip's timeline (it keeps changes in time order).
+  StartPerson();
+  scene_status = MakeScene(config, scene);
+  if (scene_status.ok() && !scene) scene_status = {Code::kFault, "sim: MakeScene made no scene"};
+  // The scheduled presses, queued ahead on the chip's timeline (it keeps changes in time order),
+  // timed from when the scene is built: building it takes seconds under emulation (qemu-user),
+  // and a press timed from before would come before rigd listens for it.
   if (SimLine(config, config.button.line)) {
     const Nanos t0 = clock.Now();
     for (const SimConfig::ButtonPress& b : config.sim.button_presses) {
@@ -39,9 +44,6 @@ SimWorld::SimWorld(const RigConfig& cfg, Clock& clk)
       (void)DriveLine(config.button.line, false, down + static_cast<Nanos>(b.hold_s * 1e9));
     }
   }
-  StartPerson();
-  scene_status = MakeScene(config, scene);
-  if (scene_status.ok() && !scene) scene_status = {Code::kFault, "sim: MakeScene made no scene"};
 }
 
 void SimWorld::StartPerson() {

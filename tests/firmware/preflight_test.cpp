@@ -172,7 +172,7 @@ TEST(Preflight, AMissingDeviceFailsItsCheckAndTheOthersStillRun) {
 const std::string kRigd = std::string(ER_BIN_DIR) + "/rigd";
 
 int RunRigd(const std::vector<std::string>& args, const std::string& log, std::string& output) {
-  std::vector<std::string> all = {kRigd};
+  std::vector<std::string> all = test::ProgramCommand(kRigd);
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : all) argv.push_back(a.data());
@@ -182,7 +182,7 @@ int RunRigd(const std::vector<std::string>& args, const std::string& log, std::s
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   pid_t pid = -1;
-  const bool spawned = posix_spawn(&pid, kRigd.c_str(), &fa, nullptr, argv.data(), environ) == 0;
+  const bool spawned = posix_spawn(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ) == 0;
   posix_spawn_file_actions_destroy(&fa);
   if (!spawned) return -1;
   int status = 0;

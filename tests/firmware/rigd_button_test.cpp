@@ -47,8 +47,9 @@ void Start(const test::TempDir& tmp, const nlohmann::json& config, RigdRun& run)
   const std::string cfg = tmp.path() + "/rig.json";
   ASSERT_TRUE(WriteFileAtomic(cfg, config.dump()).ok());
   run.log = tmp.path() + "/rigd.log";
-  std::vector<std::string> args = {kRigd,         "--config", cfg, "--clock", "real", "--port",
-                                   std::to_string(test::TestHost::FreePort())};
+  std::vector<std::string> args = test::ProgramCommand(kRigd);
+  args.insert(args.end(), {"--config", cfg, "--clock", "real", "--port",
+                           std::to_string(test::TestHost::FreePort())});
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -56,7 +57,7 @@ void Start(const test::TempDir& tmp, const nlohmann::json& config, RigdRun& run)
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, run.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  ASSERT_EQ(posix_spawn(&run.pid, kRigd.c_str(), &fa, nullptr, argv.data(), environ), 0);
+  ASSERT_EQ(posix_spawn(&run.pid, args[0].c_str(), &fa, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&fa);
 }
 

@@ -20,6 +20,7 @@
 #include "common/atomic_file.h"
 #include "test_host.h"
 #include "test_rig.h"
+#include "test_util.h"
 
 extern char** environ;
 
@@ -78,7 +79,8 @@ TEST(RigdSystemd, NotifiesReadyStatusWatchdogAndStopping) {
   for (auto& s : env) envp.push_back(s.data());
   envp.push_back(nullptr);
   // No --scan: rigd waits for the button, its event loop running, until the signal.
-  std::vector<std::string> args = {kRigd, "--config", cfg, "--port", std::to_string(host.port())};
+  std::vector<std::string> args = test::ProgramCommand(kRigd);
+  args.insert(args.end(), {"--config", cfg, "--port", std::to_string(host.port())});
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -88,7 +90,7 @@ TEST(RigdSystemd, NotifiesReadyStatusWatchdogAndStopping) {
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   pid_t pid = -1;
-  ASSERT_EQ(posix_spawn(&pid, kRigd.c_str(), &fa, nullptr, argv.data(), envp.data()), 0);
+  ASSERT_EQ(posix_spawn(&pid, args[0].c_str(), &fa, nullptr, argv.data(), envp.data()), 0);
   posix_spawn_file_actions_destroy(&fa);
 
   bool ready = false, status = false;

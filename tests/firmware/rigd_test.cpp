@@ -32,7 +32,7 @@ const std::string kRigd = std::string(ER_BIN_DIR) + "/rigd";
 // Starts rigd with its stdout and stderr in `log`; returns the pid (or -1).
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
   std::vector<char*> argv;
-  std::vector<std::string> all = {kRigd};
+  std::vector<std::string> all = test::ProgramCommand(kRigd);
   all.insert(all.end(), args.begin(), args.end());
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -41,7 +41,7 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   pid_t pid = -1;
-  if (posix_spawn(&pid, kRigd.c_str(), &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+  if (posix_spawn(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
   return pid;
 }

@@ -1,5 +1,6 @@
 #pragma once
 // Small helpers shared by the firmware tests: a temporary folder and spooled test messages.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -9,6 +10,23 @@
 #include "firmware/spool.h"
 
 namespace er::test {
+
+// The command that starts one of the build's programs: its path, behind the emulator these tests
+// themselves run under in a cross build (ER_TEST_EMULATOR, CMAKE_CROSSCOMPILING_EMULATOR's
+// words joined by '|'): a process under qemu-user cannot exec a foreign binary without binfmt_misc.
+inline std::vector<std::string> ProgramCommand(const std::string& path) {
+  std::vector<std::string> cmd;
+#ifdef ER_TEST_EMULATOR
+  const std::string emulator = ER_TEST_EMULATOR;
+  for (std::size_t at = 0; at <= emulator.size();) {
+    const std::size_t end = std::min(emulator.find('|', at), emulator.size());
+    if (end > at) cmd.push_back(emulator.substr(at, end - at));
+    at = end + 1;
+  }
+#endif
+  cmd.push_back(path);
+  return cmd;
+}
 
 class TempDir {
  public:
