@@ -2,6 +2,10 @@
 file(GLOB BENCH_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${BENCH_SRC})
   get_filename_component(name ${src} NAME_WE)
+  # A board build has the firmware's benchmark only (its per-step figures on the board's CPU).
+  if(ER_BOARD_ONLY AND NOT name STREQUAL "bench_firmware")
+    continue()
+  endif()
   add_executable(${name} ${src})
   if(name STREQUAL "bench_firmware")
     # The firmware figures need only the firmware and the simulated devices.
@@ -12,4 +16,6 @@ foreach(src ${BENCH_SRC})
   target_compile_definitions(${name} PRIVATE ER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 # The JPEG baseline of scripts/bench-compression.
-target_link_libraries(bench_baselines PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+if(NOT ER_BOARD_ONLY)
+  target_link_libraries(bench_baselines PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+endif()

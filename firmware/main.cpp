@@ -1,9 +1,11 @@
 // rigd: the EigenRig firmware (protocol.md). Loads the rig-config, opens the devices, streams
 // the spool to the host, and runs scan profiles on --scan or on button presses until a signal.
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -78,6 +80,14 @@ class SignalWatcher {
   std::atomic<bool> quitting_{false};
   std::thread thread_;
 };
+
+// The heap in use now (glibc's count, without the allocator's own overhead). Sampled by the event
+// loop for the peak rigd logs at exit: under qemu-user the process's RSS also counts the
+// emulator, the heap only rigd.
+std::size_t HeapInUse() {
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
+}
 
 int Run(const Args& args, const sigset_t& signals) {
   auto log = er::Log("rigd");
@@ -216,8 +226,10 @@ int Run(const Args& args, const sigset_t& signals) {
   }
 
   // The event loop: button presses, signals, the end of a --scan run.
+  std::size_t peak_heap = HeapInUse();
   for (;;) {
     notifier.KeepAlive();
+    peak_heap = std::max(peak_heap, HeapInUse());
     if (signal_watcher.stop) {
       notifier.Stopping();
       if (scanning) request_abort();
@@ -277,7 +289,9 @@ int Run(const Args& args, const sigset_t& signals) {
   uplink.Stop();
   rusage usage{};
   if (getrusage(RUSAGE_SELF, &usage) == 0)
-    log->info("peak RSS {:.1f} MB", static_cast<double>(usage.ru_maxrss) / 1024.0);
+    log->info("peak RSS {:.1f} MB, peak heap {:.1f} MB (sampled)",
+              static_cast<double>(usage.ru_maxrss) / 1024.0,
+              static_cast<double>(std::max(peak_heap, HeapInUse())) / (1024.0 * 1024.0));
   return rc;
 }
 
