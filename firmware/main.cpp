@@ -1,9 +1,11 @@
 // rigd: the EigenRig firmware (protocol.md). Loads the rig-config, opens the devices, streams
 // the spool to the host, and runs scan profiles on --scan or on button presses until a signal.
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -79,6 +81,14 @@ class SignalWatcher {
   std::thread thread_;
 };
 
+// The heap in use now (glibc's count, without the allocator's own overhead). Sampled by the event
+// loop for the peak rigd logs at exit: under qemu-user the process's RSS also counts the
+// emulator, the heap only rigd.
+std::size_t HeapInUse() {
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
+}
+
 int Run(const Args& args, const sigset_t& signals) {
   auto log = er::Log("rigd");
   er::RigConfig config;
@@ -86,6 +96,22 @@ int Run(const Args& args, const sigset_t& signals) {
   if (!s.ok()) {
     std::cerr << "rigd: " << s.message() << "\n";
     return kExitBadConfig;
+  }
+  s = er::hal::CheckBackendsBuilt(config);
+  if (!s.ok()) {
+    std::cerr << "rigd: " << args.config << ": " << s.message() << "\n";
+    return kExitBadConfig;
+  }
+  if (args.clock == "virtual") {
+    const std::vector<std::string> real = er::hal::RealDevices(config);
+    if (!real.empty()) {
+      std::string list;
+      for (const std::string& d : real) list += (list.empty() ? "" : ", ") + d;
+      std::cerr << "rigd: --clock virtual runs only a wholly simulated rig (time jumps forward, "
+                   "so step pulses would go out back to back); "
+                << args.config << " has real devices: " << list << "\n";
+      return kExitBadConfig;
+    }
   }
   if (!args.host.empty()) config.uplink.host = args.host;
   if (args.port != 0) config.uplink.port = args.port;
@@ -165,7 +191,8 @@ int Run(const Args& args, const sigset_t& signals) {
     abort = false;
     scanning = true;
     worker = std::thread([&, profile] {
-      er::Sequencer seq(config, devices, device_clock, *spool, [&] { uplink.Notify(); }, abort);
+      er::Sequencer seq(config, devices, device_clock, *spool, [&] { uplink.Notify(); }, abort,
+                        er::SequencerOptions::FromConfig(config));
       seq.SetStateObserver([&, profile](er::ScanState st) {
         person_wait = st == er::ScanState::kWaiting;
         if (led) led->SetMode(er::LedModeFor(st));
@@ -199,8 +226,10 @@ int Run(const Args& args, const sigset_t& signals) {
   }
 
   // The event loop: button presses, signals, the end of a --scan run.
+  std::size_t peak_heap = HeapInUse();
   for (;;) {
     notifier.KeepAlive();
+    peak_heap = std::max(peak_heap, HeapInUse());
     if (signal_watcher.stop) {
       notifier.Stopping();
       if (scanning) request_abort();
@@ -260,7 +289,9 @@ int Run(const Args& args, const sigset_t& signals) {
   uplink.Stop();
   rusage usage{};
   if (getrusage(RUSAGE_SELF, &usage) == 0)
-    log->info("peak RSS {:.1f} MB", static_cast<double>(usage.ru_maxrss) / 1024.0);
+    log->info("peak RSS {:.1f} MB, peak heap {:.1f} MB (sampled)",
+              static_cast<double>(usage.ru_maxrss) / 1024.0,
+              static_cast<double>(std::max(peak_heap, HeapInUse())) / (1024.0 * 1024.0));
   return rc;
 }
 
@@ -292,7 +323,8 @@ int main(int argc, char** argv) {
                "open every configured device, check the camera's format and size and the "
                "spool's room for the scan (--scan's profile, else default); one line per check; "
                "exit 0 all ok, 1 a check failed, 2 bad config");
-  app.add_option("--host", args.host, "host to stream to (overrides uplink.host)");
+  app.add_option("--host", args.host,
+                 "host to stream to (overrides uplink.host; the port goes in --port)");
   app.add_option("--port", args.port, "TCP port of the host (overrides uplink.port)")
       ->check(CLI::Range(1, 65535));
   app.add_option("--spool", args.spool, "spool folder (overrides uplink.spool_dir)");

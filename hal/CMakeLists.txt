@@ -20,12 +20,19 @@ if(ER_WITH_SIM_RENDERER)
   target_compile_definitions(er_hal_sim PRIVATE ER_HAVE_EMBREE=1)
 endif()
 
-# Real backends: GPIO lines over libgpiod 1.6 (C++ bindings), serial ports over libserial, and the
+# Real backends: GPIO lines over libgpiod's C++ bindings, serial ports over libserial, and the
 # GRBL motion-board table over any hal::SerialPort (Debian: libgpiod-dev, libserial-dev).
+# libgpiod 1.6 (Debian 12) and 2 (Debian 13) have different C++ APIs: one adapter each, the one
+# for the version pkg-config finds.
 pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
 pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
-file(GLOB ER_HAL_GPIOD_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpiod/*.cpp)
-add_library(er_hal_gpiod ${ER_HAL_GPIOD_SRC})
+if(GPIODCXX_VERSION VERSION_GREATER_EQUAL 2)
+  set(ER_GPIOD_LINE gpiod/gpiod2_line.cpp)
+else()
+  set(ER_GPIOD_LINE gpiod/gpiod_line.cpp)
+endif()
+message(STATUS "GPIO lines: libgpiod ${GPIODCXX_VERSION} (${ER_GPIOD_LINE})")
+add_library(er_hal_gpiod gpiod/gpiod_request.cpp ${ER_GPIOD_LINE})
 target_link_libraries(er_hal_gpiod PUBLIC er_common PkgConfig::GPIODCXX)
 file(GLOB ER_HAL_SERIAL_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serial/*.cpp)
 add_library(er_hal_serial ${ER_HAL_SERIAL_SRC})
@@ -53,6 +60,21 @@ if(LIBCAMERA_FOUND)
   add_library(er_hal_libcamera libcamera/libcamera_camera.cpp)
   target_link_libraries(er_hal_libcamera PUBLIC er_common er_hal_drivers er_hal_libcamera_logic
                         PRIVATE PkgConfig::LIBCAMERA)
+  # ExposureTimeMode / AnalogueGainMode (libcamera 0.4 and later, where AeEnable alone leaves
+  # them automatic): asked of the headers, not inferred from a version number.
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_INCLUDES ${LIBCAMERA_INCLUDE_DIRS})
+  set(CMAKE_REQUIRED_FLAGS "-std=c++20")
+  check_cxx_source_compiles("#include <libcamera/control_ids.h>
+    int main() { return libcamera::controls::ExposureTimeModeManual +
+                        libcamera::controls::AnalogueGainModeManual +
+                        static_cast<int>(libcamera::controls::ExposureTimeMode.id()); }"
+    ER_LIBCAMERA_HAS_MODE_CONTROLS)
+  unset(CMAKE_REQUIRED_INCLUDES)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(ER_LIBCAMERA_HAS_MODE_CONTROLS)
+    target_compile_definitions(er_hal_libcamera PRIVATE ER_LIBCAMERA_HAS_MODE_CONTROLS=1)
+  endif()
 endif()
 
 add_library(er_hal rig_devices.cpp)
@@ -61,4 +83,19 @@ target_link_libraries(er_hal PUBLIC er_common er_hal_drivers PRIVATE er_hal_sim
 if(LIBCAMERA_FOUND)
   target_link_libraries(er_hal PRIVATE er_hal_libcamera)
   target_compile_definitions(er_hal PRIVATE ER_HAVE_LIBCAMERA=1)
+endif()
+
+# A board built without an optional library lacks its backend; rigd --check-config then refuses a
+# rig-config that names it (hal::CheckBackendsBuilt). Said here too, before anyone installs it.
+set(ER_MISSING_BACKENDS "")
+if(NOT LIBCAMERA_FOUND)
+  list(APPEND ER_MISSING_BACKENDS "the libcamera camera (libcamera-dev)")
+endif()
+if(NOT JPEG_FOUND)
+  list(APPEND ER_MISSING_BACKENDS "MJPG decoding (libjpeg-dev)")
+endif()
+if(ER_MISSING_BACKENDS)
+  list(JOIN ER_MISSING_BACKENDS ", " ER_MISSING_TEXT)
+  message(WARNING "This build has no ${ER_MISSING_TEXT}: a rig-config that needs them fails "
+                  "rigd --check-config. Install the packages and configure again (docs/board.md).")
 endif()

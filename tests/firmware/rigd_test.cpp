@@ -32,7 +32,7 @@ const std::string kRigd = std::string(ER_BIN_DIR) + "/rigd";
 // Starts rigd with its stdout and stderr in `log`; returns the pid (or -1).
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
   std::vector<char*> argv;
-  std::vector<std::string> all = {kRigd};
+  std::vector<std::string> all = test::ProgramCommand(kRigd);
   all.insert(all.end(), args.begin(), args.end());
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -41,7 +41,7 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   pid_t pid = -1;
-  if (posix_spawn(&pid, kRigd.c_str(), &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+  if (posix_spawn(&pid, all[0].c_str(), &fa, nullptr, argv.data(), environ) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
   return pid;
 }
@@ -110,6 +110,27 @@ TEST_F(Rigd, CheckConfigValidatesOnlyAndNamesTheBadField) {
   r = RunRigd({"--config", tmp_.path() + "/missing.json", "--check-config"}, tmp_.path());
   EXPECT_EQ(r.code, 2);
   EXPECT_FALSE(fs::exists(SpoolDir()));
+}
+
+TEST_F(Rigd, AVirtualClockIsRefusedWithRealDevices) {
+  // The Pi's config names gpiod lines and a V4L2 camera: time jumping forward would send the
+  // step pulses back to back. Refused before anything opens.
+  Result r = RunRigd({"--config", ER_SOURCE_DIR "/rig-config/pi-stepper.json", "--clock", "virtual",
+                      "--scan", "default", "--spool", SpoolDir()},
+                     tmp_.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("$.lines.step (gpiod)"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(SpoolDir()));
+  const std::string sim = WriteConfig(test::SmallSimConfigJson(SpoolDir()));
+  EXPECT_EQ(RunRigd({"--config", sim, "--clock", "virtual", "--check-config"}, tmp_.path()).code, 0);
+}
+
+TEST_F(Rigd, AHostWithAPortIsABadArgument) {
+  const std::string cfg = WriteConfig(test::SmallSimConfigJson(SpoolDir()));
+  Result r = RunRigd({"--config", cfg, "--host", "127.0.0.1:7700", "--check-config"}, tmp_.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--port"), std::string::npos) << r.output;
+  EXPECT_EQ(RunRigd({"--config", cfg, "--host", "::1", "--check-config"}, tmp_.path()).code, 0);
 }
 
 TEST_F(Rigd, ScanOnVirtualClockStreamsEveryMessageOnce) {
