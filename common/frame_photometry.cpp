@@ -1,16 +1,34 @@
 #include "common/frame_photometry.h"
 
 #include <array>
+#include <filesystem>
 
+#include "common/json_reader.h"
 #include "common/srgb.h"
 
 namespace er {
 
-Status DatasetPhotometry(const Dataset& d, Photometry& out) {
+namespace {
+
+Status CalibrationPhotometry(const nlohmann::json& calibration, const std::string& dir, Photometry& out) {
   out = Photometry();
-  const nlohmann::json& cal = d.calibration.contains("calibration") ? d.calibration["calibration"] : d.calibration;
+  const nlohmann::json& cal = calibration.contains("calibration") ? calibration["calibration"] : calibration;
   if (!cal.is_object() || !cal.contains("photometry")) return Status::Ok();
-  return PhotometryFromJson(cal["photometry"], out, d.dir + "/calibration.json: $.photometry");
+  return PhotometryFromJson(cal["photometry"], out, dir + "/" + kCalibrationFile + ": $.photometry");
+}
+
+}  // namespace
+
+Status DatasetPhotometry(const Dataset& d, Photometry& out) { return CalibrationPhotometry(d.calibration, d.dir, out); }
+
+Status FolderPhotometry(const std::string& dir, Photometry& out) {
+  out = Photometry();
+  const std::string path = dir + "/" + kCalibrationFile;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return Status::Ok();
+  nlohmann::json calibration;
+  ER_RETURN_IF_ERROR(ReadJsonFile(path, calibration));
+  return CalibrationPhotometry(calibration, dir, out);
 }
 
 Status CorrectFrame(const Photometry& p, RgbImage& img) {

@@ -14,6 +14,8 @@ namespace er {
 // The capture's photometry: calibration.json's $.photometry (its own, or under a top-level
 // "calibration"); the identity when it has none (imported data, an uncalibrated rig).
 Status DatasetPhotometry(const Dataset& d, Photometry& out);
+// The same from a capture folder's calibration.json alone (the identity when the folder has none).
+Status FolderPhotometry(const std::string& dir, Photometry& out);
 
 // Corrects `img` in place; the identity leaves it as it is. Values past white clip at 255.
 // kInvalidArgument when the photometry's vignetting was measured on another image size.

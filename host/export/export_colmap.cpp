@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/atomic_file.h"
+#include "common/frame_photometry.h"
 #include "host/export/colmap_model.h"
 #include "host/export/export_formats.h"
 #include "host/export/export_frames.h"
@@ -58,7 +59,9 @@ nlohmann::json WriteColmapExport(const ExportInputs& in, const std::string& out)
   const std::string sparse = out + "/sparse/0";
   ThrowIfError(MakeDirs(sparse));
   WriteColmapText(sparse, m);
-  CopyFrameImages(in.dataset, in.poses, names, out + "/images");
+  Photometry photometry;
+  ThrowIfError(FolderPhotometry(in.dataset, photometry));
+  CopyFrameImages(in.dataset, in.poses, names, out + "/images", photometry);
   return {{"model", sparse}, {"images", m.images.size()}, {"cameras", m.cameras.size()},
           {"camera_models", models}, {"points", m.points.size()}};
 }

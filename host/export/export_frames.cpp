@@ -4,6 +4,8 @@
 #include <map>
 
 #include "common/atomic_file.h"
+#include "common/frame_photometry.h"
+#include "common/image_io.h"
 
 namespace er {
 namespace fs = std::filesystem;
@@ -30,10 +32,19 @@ std::vector<std::string> ExportedImageNames(const PosesFile& poses) {
 }
 
 void CopyFrameImages(const std::string& dataset, const PosesFile& poses, const std::vector<std::string>& names,
-                     const std::string& dir) {
+                     const std::string& dir, const Photometry& photometry) {
   ThrowIfError(MakeDirs(dir));
   for (std::size_t i = 0; i < poses.frames.size(); ++i) {
     const std::string from = dataset + "/" + poses.frames[i].file;
+    if (!photometry.IsIdentity()) {
+      // As the other stages see it: the object's colours, not the camera's tone curve, colour
+      // cast and vignetting (common/frame_photometry.h).
+      RgbImage img;
+      ThrowIfError(ReadPng(from, img));
+      ThrowIfError(CorrectFrame(photometry, img).Prefixed(from));
+      ThrowIfError(WritePng(dir + "/" + names[i], img));
+      continue;
+    }
     std::error_code ec;
     fs::copy_file(from, dir + "/" + names[i], fs::copy_options::overwrite_existing, ec);
     if (ec) throw Error(from + ": cannot copy the frame's image (" + ec.message() + ")", Code::kNotFound);

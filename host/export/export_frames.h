@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "common/photometry.h"
 #include "common/poses.h"
 
 namespace er {
@@ -12,10 +13,11 @@ namespace er {
 // when two frames would share one.
 std::vector<std::string> ExportedImageNames(const PosesFile& poses);
 
-// Copies DATASET/<frame.file> to DIR/<name> for every frame (DIR is created). Throws er::Error
-// naming a missing image.
+// Copies DATASET/<frame.file> to DIR/<name> for every frame (DIR is created), through the
+// capture's calibrated photometry (FolderPhotometry) unless it is the identity (then as PNG, as the
+// other stages see the frames). Throws er::Error naming a missing image.
 void CopyFrameImages(const std::string& dataset, const PosesFile& poses, const std::vector<std::string>& names,
-                     const std::string& dir);
+                     const std::string& dir, const Photometry& photometry);
 
 // Index into `cameras` of each frame's intrinsics; `cameras` holds each distinct one once, in
 // order of first use.

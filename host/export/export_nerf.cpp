@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "common/atomic_file.h"
+#include "common/frame_photometry.h"
 #include "common/raycast/ray_caster.h"
 #include "host/export/export_formats.h"
 #include "host/export/export_frames.h"
@@ -68,7 +69,9 @@ nlohmann::json WriteNerfExport(const ExportInputs& in, const std::string& out) {
     frames.push_back(std::move(fr));
   }
   j["frames"] = std::move(frames);
-  CopyFrameImages(in.dataset, in.poses, names, out + "/images");
+  Photometry photometry;
+  ThrowIfError(FolderPhotometry(in.dataset, photometry));
+  CopyFrameImages(in.dataset, in.poses, names, out + "/images", photometry);
   ThrowIfError(WriteFileAtomic(out + "/transforms.json", j.dump(1) + "\n"));
   return {{"transforms", out + "/transforms.json"}, {"images", names.size()}, {"cameras", cameras.size()}};
 }

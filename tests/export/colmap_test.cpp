@@ -8,6 +8,8 @@
 #include <regex>
 
 #include "common/dataset.h"
+#include "common/frame_photometry.h"
+#include "common/image_io.h"
 #include "common/poses.h"
 #include "host/export/colmap_model.h"
 #include "host/export/export_job.h"
@@ -153,6 +155,35 @@ TEST(ColmapExport, ALensWithK3IsAFullOpencvCamera) {
       worst = std::max(worst, (k.Project(p) - f.intrinsics.Project(p)).norm());
   }
   EXPECT_LT(worst, 1e-9);
+}
+
+// A capture with a calibrated photometry exports its frames as the other stages read them.
+TEST(ColmapExport, FramesGoThroughTheCapturesPhotometry) {
+  const test::ExportDataset& d = test::SmallExportDataset(false);
+  test::TempFolder tmp;
+  const std::string ds = tmp.path() + "/capture";
+  std::filesystem::copy(d.dir, ds, std::filesystem::copy_options::recursive);
+  Photometry p;
+  p.white_balance = {1.2, 1.0, 0.8};
+  p.width = d.poses.frames[0].intrinsics.width;
+  p.height = d.poses.frames[0].intrinsics.height;
+  p.vignetting = {-0.2, 0.0, 0.0};
+  p.vignetting_centre_px = {0.5 * p.width, 0.5 * p.height};
+  std::ofstream(ds + "/calibration.json") << nlohmann::json{{"photometry", PhotometryToJson(p)}}.dump(1);
+  ExportOptions o;
+  o.dataset = ds;
+  o.format = ExportFormat::kColmap;
+  o.out = tmp.path() + "/colmap";
+  o.poses = ds + "/ground_truth/poses.json";
+  RunExport(o);
+  const FramePose& f = d.poses.frames[0];
+  RgbImage raw, exported;
+  ASSERT_TRUE(ReadPng(ds + "/" + f.file, raw).ok());
+  ASSERT_TRUE(ReadPng(o.out + "/images/" + std::filesystem::path(f.file).filename().string(), exported).ok());
+  RgbImage want = raw;
+  ASSERT_TRUE(CorrectFrame(p, want).ok());
+  EXPECT_EQ(exported.data, want.data);
+  EXPECT_NE(exported.data, raw.data);
 }
 
 TEST(ColmapExport, ImportKeepsEveryPose) {
