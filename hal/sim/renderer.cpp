@@ -163,13 +163,16 @@ V3 ShadeBoard(const SceneView& view, const Lighting& lighting, const PlacedBoard
 // A white card's linear radiance: bright, below clipping at the nominal exposure.
 constexpr float kWhiteCardLevel = 0.55f;
 
-// The lens's relative illumination at pixel position (x, y), centred on its principal point.
-float Vignetting(const SimConfig::CameraPhotometry& ph, const Intrinsics& k, double x, double y) {
-  if (ph.vignetting.size() != 3) return 1.0f;
-  const double half_diagonal = 0.5 * std::hypot(k.width, k.height);
-  const double dx = (x - k.cx) / half_diagonal, dy = (y - k.cy) / half_diagonal;
-  const double r2 = dx * dx + dy * dy;
-  return static_cast<float>(1 + r2 * (ph.vignetting[0] + r2 * (ph.vignetting[1] + r2 * ph.vignetting[2])));
+// The lens's relative illumination (sim.photometry's vignetting) in common/photometry.h's terms,
+// centred on the true principal point.
+Photometry TrueVignetting(const SimConfig::CameraPhotometry& ph, const Intrinsics& k) {
+  Photometry p;
+  if (ph.vignetting.size() != 3) return p;
+  p.width = k.width;
+  p.height = k.height;
+  p.vignetting = {ph.vignetting[0], ph.vignetting[1], ph.vignetting[2]};
+  p.vignetting_centre_px = {k.cx, k.cy};
+  return p;
 }
 
 }  // namespace
@@ -200,6 +203,7 @@ std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderR
           static_cast<float>(req.white_balance[2]));
   gain *= static_cast<float>(req.exposure_scale);
   const SimConfig::CameraPhotometry& ph = req.photometry;
+  const Photometry vignetting = TrueVignetting(ph, k);
   for (int ch = 0; ch < 3 && ch < static_cast<int>(ph.colour_gains.size()); ++ch)
     gain[ch] *= static_cast<float>(ph.colour_gains[ch]);
   const float inf = std::numeric_limits<float>::infinity();
@@ -228,7 +232,7 @@ std::vector<std::uint8_t> RenderColourImage(const SceneView& view, const RenderR
           else if (t_table < inf) sum += ShadeTable(view, lighting, org + t_table * dir, nullptr);
         }
       const std::size_t pix = static_cast<std::size_t>(y) * k.width + x;
-      const V3 linear = (sum * inv_samples).cwiseProduct(gain) * Vignetting(ph, k, x + 0.5, y + 0.5);
+      const V3 linear = (sum * inv_samples).cwiseProduct(gain) * static_cast<float>(vignetting.Vignetting(x + 0.5, y + 0.5));
       CellRng rng(req.noise_seed, pix);
       for (int ch = 0; ch < 3; ++ch) {
         double value = 255.0 * ph.Encode(linear[ch]);

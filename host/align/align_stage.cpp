@@ -58,7 +58,7 @@ void ReadCameraCalibration(const nlohmann::json& calibration, Intrinsics& k, Pos
 }
 
 std::shared_ptr<AlignImage> LoadAlignImage(const Dataset& ds, const FrameTag& t, const Intrinsics& k,
-                                           const AlignOptions& o, const char* k_source) {
+                                           const Photometry& photometry, const AlignOptions& o, const char* k_source) {
   const int channels = o.use_colour && o.estimator == AlignEstimator::kParzen ? 3 : 1;
   RgbImage img;
   ThrowIfError(ReadPng(ds.PathOf(t), img));
@@ -66,8 +66,6 @@ std::shared_ptr<AlignImage> LoadAlignImage(const Dataset& ds, const FrameTag& t,
     throw Error("colour frame seq " + std::to_string(t.seq) + " (" + FrameFileName(t) + ") is " +
                 std::to_string(img.width) + "x" + std::to_string(img.height) + " but " + k_source + " says " +
                 std::to_string(k.width) + "x" + std::to_string(k.height));
-  Photometry photometry;
-  ThrowIfError(DatasetPhotometry(ds, photometry));
   ThrowIfError(CorrectFrame(photometry, img).Prefixed(FrameFileName(t)));
   return std::make_shared<AlignImage>(img, channels, o.background_level);
 }
@@ -77,6 +75,8 @@ std::vector<AlignInput> LoadAlignInputs(const Dataset& ds, const AlignOptions& o
   Pose3 cam_from_table;
   ReadCameraCalibration(ds.calibration, k, cam_from_table);
   const std::map<int, Vec3> lights = ReadLightCalibration(ds.calibration);
+  Photometry photometry;
+  ThrowIfError(DatasetPhotometry(ds, photometry));
   std::vector<AlignInput> out;
   for (const FrameTag* t : ds.Frames(Pass::kColour)) {
     AlignInput in;
@@ -89,7 +89,7 @@ std::vector<AlignInput> LoadAlignInputs(const Dataset& ds, const AlignOptions& o
     in.frame.cam_from_world = cam_from_table * TableFromWorld(t->measured_angle_deg);
     if (!std::isfinite(t->measured_angle_deg) || !PoseFinite(in.frame.cam_from_world))
       throw Error("colour frame seq " + std::to_string(t->seq) + ": the initial pose is not finite");
-    in.image = LoadAlignImage(ds, *t, k, o, "the calibration");
+    in.image = LoadAlignImage(ds, *t, k, photometry, o, "the calibration");
     out.push_back(std::move(in));
   }
   if (out.empty()) throw Error("the capture " + ds.dir + " has no colour frames to align");

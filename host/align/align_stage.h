@@ -12,6 +12,7 @@
 
 #include "common/dataset.h"
 #include "common/mesh.h"
+#include "common/photometry.h"
 #include "common/poses.h"
 #include "common/raycast/ray_caster.h"
 #include "host/align/align_image.h"
@@ -55,10 +56,11 @@ struct AlignInput {
 
 // Loads the colour frames of the capture with their initial poses (calibration * tagged angle).
 // Throws for an unreadable image, one whose size differs from the intrinsics, a non-finite pose.
-// Colour frame t's image for the aligner, refused when its size is not k's; `k_source` names
-// where k came from in that message ("the calibration", "its true intrinsics").
+// Colour frame t's image for the aligner through the capture's photometry (DatasetPhotometry),
+// refused when its size is not k's; `k_source` names where k came from in that message ("the
+// calibration", "its true intrinsics").
 std::shared_ptr<AlignImage> LoadAlignImage(const Dataset& ds, const FrameTag& t, const Intrinsics& k,
-                                           const AlignOptions& o, const char* k_source);
+                                           const Photometry& photometry, const AlignOptions& o, const char* k_source);
 
 std::vector<AlignInput> LoadAlignInputs(const Dataset& ds, const AlignOptions& o);
 

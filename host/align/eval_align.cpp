@@ -8,6 +8,7 @@
 #include <numeric>
 #include <random>
 
+#include "common/frame_photometry.h"
 #include "common/image_io.h"
 #include "common/log.h"
 #include "common/mesh.h"
@@ -63,6 +64,8 @@ struct BandStats {
 // (as initial pose, overwritten by the perturbation) its true pose.
 std::vector<AlignInput> LoadInputsFromTruth(const Dataset& ds, const std::map<std::uint64_t, const FramePose*>& truth,
                                             const AlignOptions& o) {
+  Photometry photometry;
+  ThrowIfError(DatasetPhotometry(ds, photometry));
   std::vector<AlignInput> out;
   for (const FrameTag* t : ds.Frames(Pass::kColour)) {
     auto it = truth.find(t->seq);
@@ -72,7 +75,7 @@ std::vector<AlignInput> LoadInputsFromTruth(const Dataset& ds, const std::map<st
     in.frame.file = FrameFileName(*t);
     in.frame.light_id = t->light_id;
     const Intrinsics& k = in.frame.intrinsics;
-    in.image = LoadAlignImage(ds, *t, k, o, "ground_truth/poses.json");
+    in.image = LoadAlignImage(ds, *t, k, photometry, o, "ground_truth/poses.json");
     out.push_back(std::move(in));
   }
   if (out.empty()) throw Error("the capture " + ds.dir + " has no colour frames to align");

@@ -200,9 +200,7 @@ PhotometryFit CapturePhotometry(const Dataset& d, const SweepOptions& o, bool& f
     }
   fitted = false;
   PhotometryFit typed;
-  const nlohmann::json& cal = d.calibration.contains("calibration") ? d.calibration["calibration"] : d.calibration;
-  if (cal.is_object() && cal.contains("photometry"))
-    ThrowIfError(PhotometryFromJson(cal["photometry"], typed.photometry, d.dir + "/calibration.json: $.photometry"));
+  ThrowIfError(DatasetPhotometry(d, typed.photometry));
   Log("calibrate")->warn("no white-card frames: the camera's response, white balance and vignetting are not "
                          "calibrated (the capture's typed-in photometry is kept)");
   return typed;

@@ -75,20 +75,25 @@ std::vector<double> FitInverseResponse(const Bracket& b, const PhotometryFitOpti
       atb[i] += w * w * a * rhs;
     }
   };
-  int data_rows = 0;
+  // One observation: sample s's code z (between nodes z0 and z0 + 1) at log exposure log_t.
+  struct Observation {
+    int sample, z0;
+    double t, log_t, weight;
+  };
+  std::vector<Observation> obs;
   for (std::size_t s = 0; s < n; ++s) {
     const std::size_t cell = s * cells / n;
     for (std::size_t j = 0; j < b.exposure_us.size(); ++j) {
       const double z = b.mean_code[j][cell];
       if (z <= o.min_code || z >= o.max_code) continue;
       const int z0 = std::min(254, static_cast<int>(z));
-      const double t = z - z0;
-      add_row({{z0, 1 - t}, {z0 + 1, t}, {256 + static_cast<int>(s), -1.0}}, std::log(b.exposure_us[j]), Hat(z));
-      ++data_rows;
+      obs.push_back({static_cast<int>(s), z0, z - z0, std::log(b.exposure_us[j]), Hat(z)});
     }
   }
-  if (data_rows < 4 * 256)
-    throw Error("white card: " + std::to_string(data_rows) +
+  for (const Observation& v : obs)
+    add_row({{v.z0, 1 - v.t}, {v.z0 + 1, v.t}, {256 + v.sample, -1.0}}, v.log_t, v.weight);
+  if (obs.size() < 4 * 256)
+    throw Error("white card: " + std::to_string(obs.size()) +
                     " unclipped samples over the bracket: too few to fit the response (is the card in view and lit?)",
                 Code::kNotFound);
   for (int z = 1; z < 255; ++z) add_row({{z - 1, 1.0}, {z, -2.0}, {z + 1, 1.0}}, 0.0, o.smoothness * Hat(z));
@@ -102,21 +107,12 @@ std::vector<double> FitInverseResponse(const Bracket& b, const PhotometryFitOpti
   for (double& v : g) v /= top;
   // The residual of the data rows, as a relative error of the linear values.
   double sum = 0;
-  int count = 0;
-  for (std::size_t s = 0; s < n; ++s) {
-    const std::size_t cell = s * cells / n;
-    for (std::size_t j = 0; j < b.exposure_us.size(); ++j) {
-      const double z = b.mean_code[j][cell];
-      if (z <= o.min_code || z >= o.max_code) continue;
-      const int z0 = std::min(254, static_cast<int>(z));
-      const double t = z - z0;
-      const double log_g = (1 - t) * x[z0] + t * x[z0 + 1];
-      const double e = std::expm1(log_g - x[256 + static_cast<int>(s)] - std::log(b.exposure_us[j]));
-      sum += e * e;
-      ++count;
-    }
+  for (const Observation& v : obs) {
+    const double log_g = (1 - v.t) * x[v.z0] + v.t * x[v.z0 + 1];
+    const double e = std::expm1(log_g - x[256 + v.sample] - v.log_t);
+    sum += e * e;
   }
-  rms = std::sqrt(sum / count);
+  rms = std::sqrt(sum / obs.size());
   return g;
 }
 

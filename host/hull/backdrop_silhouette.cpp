@@ -7,11 +7,10 @@
 
 #include "common/frame_photometry.h"
 #include "common/srgb.h"
+#include "host/hull/mask_morphology.h"
 
 namespace er {
 namespace {
-
-cv::Mat Disc(int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}); }
 
 // The angle between two table angles, in [0, 180].
 double AngleApart(double a, double b) {
@@ -63,23 +62,9 @@ Mask BackdropSilhouette(const RgbImage& frame, const RgbImage& backdrop, const B
       const float b[3] = {linear[q[0]], linear[q[1]], linear[q[2]]};
       if (Differs(f, b, o)) fg.at<std::uint8_t>(y, x) = 255;
     }
-  if (o.min_blob_px > 0) {
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
-    for (int y = 0; y < fg.rows; ++y)
-      for (int x = 0; x < fg.cols; ++x) {
-        const int l = labels.at<int>(y, x);
-        if (l > 0 && l < n && stats.at<int>(l, cv::CC_STAT_AREA) < o.min_blob_px) fg.at<std::uint8_t>(y, x) = 0;
-      }
-  }
+  DropSmallBlobs(fg, o.min_blob_px);
   if (o.close_px > 0) cv::morphologyEx(fg, fg, cv::MORPH_CLOSE, Disc(o.close_px));
-  Mask m;
-  m.width = frame.width;
-  m.height = frame.height;
-  m.data.resize(static_cast<std::size_t>(m.width) * m.height);
-  for (int y = 0; y < fg.rows; ++y)
-    for (int x = 0; x < fg.cols; ++x) m.data[static_cast<std::size_t>(y) * m.width + x] = fg.at<std::uint8_t>(y, x) ? 1 : 0;
-  return m;
+  return MaskFromMat(fg);
 }
 
 BackdropFrames::BackdropFrames(const std::string& capture_dir) {

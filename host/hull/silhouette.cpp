@@ -4,6 +4,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "host/hull/mask_morphology.h"
+
 namespace er {
 
 Status SilhouetteOptions::Check() const {
@@ -19,12 +21,6 @@ std::size_t Mask::Count() const {
   return static_cast<std::size_t>(std::count(data.begin(), data.end(), std::uint8_t{1}));
 }
 
-namespace {
-
-cv::Mat Disc(int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}); }
-
-}  // namespace
-
 Mask ExtractSilhouette(const RgbImage& img, const SilhouetteOptions& o) {
   const cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.data.data()));
   std::vector<cv::Mat> ch;
@@ -33,24 +29,10 @@ Mask ExtractSilhouette(const RgbImage& img, const SilhouetteOptions& o) {
   cv::Mat fg;
   cv::threshold(bright, fg, o.threshold * 255.0, 255, cv::THRESH_BINARY);
   // Drop specks before the closing, which would otherwise join them to the object.
-  if (o.min_blob_px > 0) {
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
-    for (int y = 0; y < fg.rows; ++y)
-      for (int x = 0; x < fg.cols; ++x) {
-        const int l = labels.at<int>(y, x);
-        if (l > 0 && l < n && stats.at<int>(l, cv::CC_STAT_AREA) < o.min_blob_px) fg.at<std::uint8_t>(y, x) = 0;
-      }
-  }
+  DropSmallBlobs(fg, o.min_blob_px);
   if (o.dilate_px > 0) cv::dilate(fg, fg, Disc(o.dilate_px));
   if (o.erode_px > 0) cv::erode(fg, fg, Disc(o.erode_px));
-  Mask m;
-  m.width = img.width;
-  m.height = img.height;
-  m.data.resize(static_cast<std::size_t>(img.width) * img.height);
-  for (int y = 0; y < fg.rows; ++y)
-    for (int x = 0; x < fg.cols; ++x) m.data[static_cast<std::size_t>(y) * m.width + x] = fg.at<std::uint8_t>(y, x) ? 1 : 0;
-  return m;
+  return MaskFromMat(fg);
 }
 
 std::vector<float> SignedDistance(const Mask& m) {
